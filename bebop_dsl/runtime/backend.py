@@ -1,0 +1,63 @@
+"""The interface between the runtime and a simulator (see docs/backend.md).
+
+A backend owns one simulated world. The runtime resets it, asks it for observables while
+evaluating condition checks, and asks it to run primitives when action nodes tick. Nothing
+else crosses this boundary, so adding a simulator means writing one class.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Mapping, Protocol, runtime_checkable
+
+import numpy as np
+
+
+class BackendConfigError(ValueError):
+    """The tree's env/objects section asks for something this backend does not have.
+
+    `key` names the offending setting (e.g. "env.name", "env.lift_heigth", "objects.cube")
+    so the caller can point at it.
+    """
+
+    def __init__(self, message: str, key: str | None = None):
+        super().__init__(message)
+        self.key = key
+
+
+@dataclass
+class PrimitiveResult:
+    """What one primitive call did."""
+
+    steps: int
+    rewards: list[float] = field(default_factory=list)
+    completed: bool = False
+    target: np.ndarray | None = None
+    fault: str | None = None
+
+
+@runtime_checkable
+class Backend(Protocol):
+    name: str
+    observables: Mapping[str, int]
+    primitives: Mapping[str, tuple[str, ...]]
+
+    def reset(self, seed: int) -> None: ...
+
+    def observe(self, name: str, *args): ...
+
+    def run_primitive(self, name: str, inputs: dict, max_steps: int) -> PrimitiveResult: ...
+
+    def primitive_done(self, name: str, inputs: dict, calls: int) -> bool: ...
+
+    def success(self) -> bool: ...
+
+    def close(self) -> None: ...
+
+
+def make_backend(name: str, env: dict, objects: dict) -> Backend:
+    """Create the backend a tree names. Imports lazily: robosuite is slow to import."""
+    if name == "robosuite":
+        from bebop_dsl.runtime.backends.robosuite import RobosuiteBackend
+
+        return RobosuiteBackend(env, objects)
+    raise BackendConfigError(f"unknown backend {name!r} (known: robosuite)", "backend")
