@@ -1,0 +1,80 @@
+"""The bebop compiler: domain + task text -> checked model -> plan -> tree.json.
+
+Use :func:`compile_files` (or :func:`compile_texts`) for the whole pipeline and
+:func:`load` to parse and check without planning.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from bebop_dsl.errors import BebopError
+from bebop_dsl.compiler import model
+from bebop_dsl.compiler.check import check_domain, check_task
+from bebop_dsl.compiler.emit import dumps, emit_tree
+from bebop_dsl.compiler.expand import expand
+from bebop_dsl.compiler.parse import parse_domain, parse_task, read_source
+from bebop_dsl.compiler.plan import plan
+from bebop_dsl.compiler.trim import trim
+
+
+@dataclass(frozen=True)
+class Sources:
+    domain_path: str
+    domain_text: str
+    task_path: str | None = None
+    task_text: str | None = None
+
+    def texts(self) -> dict[str, str]:
+        out = {self.domain_path: self.domain_text}
+        if self.task_path is not None:
+            out[self.task_path] = self.task_text
+        return out
+
+
+def _with_sources(err: BebopError, sources: Sources) -> BebopError:
+    merged = sources.texts()
+    merged.update(err.sources)
+    return BebopError(err.diagnostics, merged)
+
+
+def load(sources: Sources) -> tuple[model.Domain, model.Task | None]:
+    """Parse and check a domain (and task). Raises BebopError listing every problem."""
+    try:
+        domain = parse_domain(sources.domain_text, sources.domain_path)
+        check_domain(domain, sources.domain_text)
+        task = None
+        if sources.task_text is not None:
+            task = parse_task(sources.task_text, sources.task_path)
+            check_task(task, sources.task_text, domain)
+        return domain, task
+    except BebopError as err:
+        raise _with_sources(err, sources) from None
+
+
+def compile_texts(sources: Sources) -> dict:
+    """The whole pipeline on in-memory texts; returns the tree.json document."""
+    domain, task = load(sources)
+    try:
+        planned = trim(plan(domain, task), domain)
+    except BebopError as err:
+        raise _with_sources(err, sources) from None
+    root = expand(planned, domain, task)
+    return emit_tree(root, domain, task, sources.domain_text.encode("utf-8"), sources.task_text.encode("utf-8"),
+                     {"domain": sources.domain_path, "task": sources.task_path})
+
+
+def read_sources(domain_path: str, task_path: str | None = None) -> Sources:
+    domain_text = read_source(domain_path)
+    task_text = read_source(task_path) if task_path is not None else None
+    return Sources(Path(domain_path).as_posix(), domain_text,
+                   Path(task_path).as_posix() if task_path else None, task_text)
+
+
+def compile_files(domain_path: str, task_path: str) -> dict:
+    """Compile files to a tree.json document; paths are recorded as given."""
+    return compile_texts(read_sources(domain_path, task_path))
+
+
+def compile_to_text(domain_path: str, task_path: str) -> str:
+    return dumps(compile_files(domain_path, task_path))

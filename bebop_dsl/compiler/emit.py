@@ -1,0 +1,214 @@
+"""Write the final tree as tree.json (docs/tree-format.md, format version 1).
+
+Output is deterministic: node ids in depth-first pre-order, parameter names from the
+behavior name and a per-name counter, keys sorted, two-space indent, floats as Python
+``repr`` and a trailing newline. Compiling the same files twice gives the same bytes.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+
+from bebop_dsl.compiler import model as m
+from bebop_dsl.compiler.check import literal_value
+from bebop_dsl.compiler.expand import TreeNode
+from bebop_dsl.compiler.ground import NONE_FRAME
+
+FORMAT = "bebop-tree"
+VERSION = 1
+_OPS = {"+", "-", "*", "/", "neg", "<", "<=", ">", ">=", "==", "!=", "and", "or", "not"}
+
+
+def value_json(value, kind: str):
+    """A bound argument value as an expression node."""
+    if kind in ("object", "frame"):
+        return {"obj": value}
+    if kind == "vec3":
+        return {"vec": [{"num": float(v)} for v in value]}
+    if kind == "bool":
+        return {"bool": bool(value)}
+    if kind == "enum":
+        return {"str": value}
+    return {"num": float(value)}
+
+
+def plain(value):
+    """A bound argument value as plain JSON (args, env)."""
+    if isinstance(value, tuple):
+        return [plain(v) for v in value]
+    return value
+
+
+class ExprEmitter:
+    """Translate model expressions to the JSON AST, resolving names in one scope.
+
+    ``values``: argument name -> (value, type); ``params``: parameter name -> full name
+    (``grasp[0].offset``), or -> a literal value when the parameter is inlined.
+    """
+
+    def __init__(self, values: dict, params: dict, objects: set[str] = frozenset()):
+        self.values, self.params, self.objects = values, params, objects
+
+    def __call__(self, e: m.Expr) -> dict:
+        if isinstance(e, m.Num):
+            return {"num": float(e.value)}
+        if isinstance(e, m.Bool):
+            return {"bool": e.value}
+        if isinstance(e, m.Str):
+            return {"str": e.value}
+        if isinstance(e, m.Vec):
+            return {"vec": [self(i) for i in e.items]}
+        if isinstance(e, m.Attr):
+            return {"attr": e.name, "of": self(e.of)}
+        if isinstance(e, m.Call):
+            return {"call": e.fn, "args": [self(a) for a in e.args]}
+        if isinstance(e, m.Op):
+            assert e.op in _OPS, e.op
+            return {"op": e.op, "args": [self(a) for a in e.args]}
+        if isinstance(e, m.Name):
+            if e.id in self.values:
+                value, kind = self.values[e.id]
+                return value_json(value, kind)
+            if e.id in self.params:
+                target = self.params[e.id]
+                if isinstance(target, str):
+                    return {"param": target}
+                return self(target)
+            if e.id == NONE_FRAME or e.id in self.objects:
+                return {"obj": e.id}
+        raise AssertionError(f"unresolved name {e!r}")  # the checker rejects these
+
+
+def _range_values(p: m.ParamDecl):
+    return literal_value(p.low), literal_value(p.high), literal_value(p.default), literal_value(p.std)
+
+
+def param_entries(full: str, node_id: str, behavior: str, p: m.ParamDecl) -> list[dict]:
+    """The parameters list entries of one declared parameter (three for a vec3)."""
+    base = {"group": full, "node": node_id, "behavior": behavior, "learnable": p.learnable}
+    if not p.learnable:
+        value = literal_value(p.default)
+        if isinstance(value, tuple):
+            return [dict(base, name=f"{full}.{axis}", type="real", default=float(v))
+                    for axis, v in zip("xyz", value)]
+        kind = "integer" if p.kind == "int" else "real"
+        return [dict(base, name=full, type=kind, default=int(value) if kind == "integer" else float(value))]
+    if p.kind == "ordinal":
+        values = [float(literal_value(v)) for v in p.values]
+        default = float(literal_value(p.default)) if p.default is not None else values[len(values) // 2]
+        entry = dict(base, name=full, type="ordinal", values=values, default=default)
+        if p.std is not None:
+            entry["std"] = float(literal_value(p.std))
+        return [entry]
+    if p.kind == "categorical":
+        choices = [v.id if isinstance(v, m.Name) else v.value for v in p.values]
+        default = (p.default.id if isinstance(p.default, m.Name) else p.default.value) if p.default else choices[0]
+        return [dict(base, name=full, type="categorical", choices=choices, default=default)]
+    lo, hi, default, std = _range_values(p)
+    if p.kind == "vec3":
+        out = []
+        for i, axis in enumerate("xyz"):
+            a, b = lo[i], hi[i]
+            d = default[i] if default is not None else (a + b) / 2
+            s = std if std is not None else (b - a) / 4
+            out.append(dict(base, name=f"{full}.{axis}", type="real", low=float(a), high=float(b),
+                            default=float(d), std=float(s)))
+        return out
+    if p.kind == "int":
+        d = default if default is not None else round((lo + hi) / 2)
+        s = std if std is not None else (hi - lo) / 4
+        return [dict(base, name=full, type="integer", low=int(lo), high=int(hi), default=int(d), std=float(s))]
+    d = default if default is not None else (lo + hi) / 2
+    s = std if std is not None else (hi - lo) / 4
+    return [dict(base, name=full, type="real", low=float(lo), high=float(hi), default=float(d), std=float(s))]
+
+
+def _source(src) -> dict:
+    path, pos = src
+    return {"file": path, "line": pos.line, "col": pos.col}
+
+
+def emit_tree(root: TreeNode, domain: m.Domain, task: m.Task, domain_bytes: bytes, task_bytes: bytes,
+              sources: dict[str, str]) -> dict:
+    """The tree.json document as a dict (see :func:`dumps` for the bytes)."""
+    objects = {o.name for o in task.objects}
+    counters: dict[str, int] = {}
+    parameters: list[dict] = []
+    next_id = [0]
+
+    def node_json(n: TreeNode) -> dict:
+        node_id = f"n{next_id[0]}"
+        next_id[0] += 1
+        out = {"id": node_id, "type": n.kind, "name": n.name, "label": n.label, "source": _source(n.source)}
+        if n.kind in ("sequence", "sequence_memory", "fallback"):
+            out["children"] = [node_json(c) for c in n.children]
+            return out
+        k = counters.get(n.name, 0)
+        counters[n.name] = k + 1
+        prefix = f"{n.name}[{k}]"
+        values = {a: (v, n.arg_types[a]) for a, v in n.args.items()}
+        names = {}
+        for p in n.params:
+            names[p.name] = f"{prefix}.{p.name}"
+            parameters.extend(param_entries(f"{prefix}.{p.name}", node_id, n.name, p))
+        out["args"] = {a: plain(v) for a, v in n.args.items()}
+        emitter = ExprEmitter(values, names, objects)
+        if n.kind == "condition":
+            out["check"] = emitter(n.check)
+        else:
+            out["primitive"] = n.run.primitive
+            out["inputs"] = {i.name: emitter(i.value) for i in n.run.inputs}
+            out["max_calls"] = n.max_calls
+            out["post"] = [post_json(f) for f in n.posts]
+        return out
+
+    root_json = node_json(root)
+    digest = hashlib.sha256(domain_bytes + task_bytes).hexdigest()
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "task": task.name,
+        "domain": domain.name,
+        "backend": domain.backend or domain.name,
+        "inputs_sha256": digest,
+        "sources": {"domain": sources["domain"], "task": sources["task"]},
+        "env": env_json(task),
+        "objects": {o.name: {"binding": o.binding, "tags": list(o.tags)} for o in task.objects},
+        "affordances": affordances_json(task, objects),
+        "root": root_json,
+        "parameters": parameters,
+    }
+
+
+def post_json(fact) -> dict:
+    """A post-condition as its check, with the condition's parameters at their defaults."""
+    cond = fact.cond
+    values = {a.name: (v, a.type.kind) for a, v in zip(cond.args, fact.values)}
+    params = {p.name: p.default for p in cond.params}
+    return ExprEmitter(values, params)(cond.check)
+
+
+def env_json(task: m.Task) -> dict:
+    env = {"name": task.env.name}
+    for e in task.env.entries:
+        value = plain(literal_value(e.value))
+        env[e.key] = [value, plain(literal_value(e.high))] if e.high is not None else value
+    return env
+
+
+def affordances_json(task: m.Task, objects: set[str]) -> dict:
+    out: dict[str, list] = {}
+    emitter = ExprEmitter({}, {}, objects)
+    for a in task.affordances:
+        regions = out.setdefault(a.primitive, [])
+        if a.center is None:
+            continue
+        th = literal_value(a.threshold)
+        threshold = [float(t) for t in th] if isinstance(th, tuple) else [float(th)] * 3
+        regions.append({"center": emitter(a.center), "threshold": threshold})
+    return out
+
+
+def dumps(doc: dict) -> str:
+    """The canonical text of a tree.json document."""
+    return json.dumps(doc, indent=2, sort_keys=True, ensure_ascii=False) + "\n"

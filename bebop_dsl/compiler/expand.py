@@ -1,0 +1,194 @@
+"""Composite and alias expansion: from planning behaviors to the tree that runs.
+
+After planning and trimming, every action node still names a *planning* behavior:
+
+- an ``action`` stays as it is;
+- an ``alias`` becomes the action it names (called with the alias's arguments), keeping
+  the alias's post-conditions and parameter overrides: "open door" runs as a reach;
+- a ``composite`` becomes the subtree of its ``expand`` body (``repeat N`` copies items
+  in place). A composite's reactive sequence placed inside a reactive sequence is spliced
+  into it (the two are equivalent and the paper's trees are written flat).
+
+Task ``override`` lines narrow the parameters of the resulting actions; an override
+naming the planning behavior (``open_door.offset``) wins over one naming the action that
+runs (``reach.offset``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+from bebop_dsl.compiler import model as m
+from bebop_dsl.compiler.check import literal_value
+from bebop_dsl.compiler.ground import Fact, GroundBehavior, bind_call, fmt_value, format_label
+from bebop_dsl.compiler.plan import PlanNode
+
+
+@dataclass(eq=False)
+class TreeNode:
+    """A node of the final tree, ready to be emitted."""
+
+    kind: str                      # sequence, sequence_memory, fallback, condition, action
+    name: str
+    label: str
+    source: tuple[str, m.Pos]
+    children: list["TreeNode"] = field(default_factory=list)
+    args: dict = field(default_factory=dict)          # name -> value
+    arg_types: dict = field(default_factory=dict)     # name -> declared type kind
+    params: list[m.ParamDecl] = field(default_factory=list)
+    check: m.Expr | None = None                       # conditions
+    run: m.RunSpec | None = None                      # actions
+    max_calls: int = 1
+    posts: list[Fact] = field(default_factory=list)
+    spliceable: bool = False
+
+
+class Expander:
+    def __init__(self, domain: m.Domain, task: m.Task):
+        self.domain, self.task = domain, task
+
+    def node(self, p: PlanNode) -> TreeNode:
+        if p.kind in ("sequence", "fallback"):
+            out = TreeNode(p.kind, p.kind, p.kind, p.source)
+            out.children = self.children(p.kind, [self.node(c) for c in p.children])
+            return out
+        if p.kind == "condition":
+            return self.condition(p)
+        return self.behavior(p.behavior, p.behavior.decl.name)
+
+    @staticmethod
+    def children(kind: str, nodes: list[TreeNode]) -> list[TreeNode]:
+        out = []
+        for n in nodes:
+            if n.spliceable and n.kind == kind == "sequence":
+                out.extend(n.children)
+            else:
+                out.append(n)
+        return out
+
+    def condition(self, p: PlanNode) -> TreeNode:
+        cond = p.fact.cond
+        settings = {s.name: s for s in p.settings}
+        params = []
+        for decl in cond.params:
+            s = settings.get(decl.name)
+            if s is not None:  # a goal setting fixes the parameter
+                decl = m.ParamDecl(decl.name, "float" if decl.kind == "real" else decl.kind, False,
+                                   default=s.value, pos=decl.pos)
+            params.append(decl)
+        values = dict(p.fact.binding)
+        label_values = dict(values)
+        for decl in params:
+            label_values[decl.name] = literal_value(decl.default) if decl.default is not None else "?"
+        return TreeNode("condition", cond.name, format_label(cond.label, cond.name, label_values), p.source,
+                        args=values, arg_types={a.name: a.type.kind for a in cond.args},
+                        params=params, check=cond.check)
+
+    def behavior(self, g: GroundBehavior, planning_name: str, via: m.BehaviorDecl | None = None) -> TreeNode:
+        decl = g.decl
+        if decl.kind == "alias":
+            target = bind_call(self.domain, decl.target, g.binding)
+            return self.behavior(target, planning_name, via=decl)
+        if decl.kind == "composite":
+            return self.composite(g)
+        posts = (GroundBehavior(via, self._alias_binding(via, g)).posts(self.domain) if via is not None
+                 else g.posts(self.domain))
+        label_decl = via if via is not None and via.label is not None else decl
+        label_binding = self._alias_binding(via, g) if label_decl is via else g.binding
+        params = self.params(decl, via, planning_name)
+        return TreeNode("action", decl.name, format_label(label_decl.label, decl.name, label_binding),
+                        (self.domain.path, (via or decl).pos),
+                        args=dict(g.binding), arg_types={a.name: a.type.kind for a in decl.args},
+                        params=params, run=decl.run,
+                        max_calls=(via.max_calls if via is not None and via.max_calls else None)
+                        or decl.max_calls or 1,
+                        posts=posts)
+
+    def _alias_binding(self, via, g):
+        return self._current_alias_binding
+
+    def composite(self, g: GroundBehavior) -> TreeNode:
+        body = g.decl.body
+        node = self.body(body, g)
+        node.name = g.decl.name
+        node.label = format_label(g.decl.label, g.decl.name, g.binding)
+        node.source = (self.domain.path, g.decl.pos)
+        node.spliceable = True
+        return node
+
+    def body(self, item, g: GroundBehavior) -> TreeNode:
+        out = TreeNode(item.kind, item.kind, item.kind, (self.domain.path, item.pos))
+        out.children = self.children(item.kind, self.items(item.items, g))
+        return out
+
+    def items(self, items, g: GroundBehavior) -> list[TreeNode]:
+        out = []
+        for item in items:
+            if isinstance(item, m.BodyRepeat):
+                for _ in range(item.count):
+                    out.extend(self.items(item.items, g))
+            elif isinstance(item, m.BodySeq):
+                out.append(self.body(item, g))
+            else:
+                member = bind_call(self.domain, item, g.binding)
+                out.append(self.expand_member(member))
+        return out
+
+    def expand_member(self, member: GroundBehavior) -> TreeNode:
+        return self.ground(member)
+
+    def ground(self, g: GroundBehavior) -> TreeNode:
+        """Expand any ground behavior (remembering an alias's own binding for its posts)."""
+        if g.decl.kind == "alias":
+            saved = getattr(self, "_current_alias_binding", None)
+            self._current_alias_binding = g.binding
+            try:
+                target = bind_call(self.domain, g.decl.target, g.binding)
+                return self.behavior(target, g.decl.name, via=g.decl)
+            finally:
+                self._current_alias_binding = saved
+        return self.behavior(g, g.decl.name)
+
+    def params(self, action: m.BehaviorDecl, via: m.BehaviorDecl | None, planning_name: str) -> list[m.ParamDecl]:
+        own = {p.name: p for p in via.params} if via is not None else {}
+        result = []
+        for p in action.params:
+            p = own.get(p.name, p)
+            for behavior_name in (action.name, planning_name):
+                for ov in self.task.overrides:
+                    if ov.behavior == behavior_name and ov.param == p.name and (behavior_name != action.name
+                                                                               or ov.behavior == action.name):
+                        p = apply_override(p, ov)
+            result.append(p)
+        return result
+
+
+def apply_override(p: m.ParamDecl, ov: m.OverrideDecl) -> m.ParamDecl:
+    """New bounds (and default/std when given); a default left outside is clipped into them."""
+    default = ov.default if ov.default is not None else p.default
+    if ov.default is None and p.default is not None:
+        lo, hi, d = literal_value(ov.low), literal_value(ov.high), literal_value(p.default)
+        if isinstance(d, tuple):
+            clipped = tuple(min(max(v, a), b) for v, a, b in zip(d, lo, hi))
+            default = m.Vec(tuple(m.Num(v) for v in clipped))
+        elif isinstance(d, (int, float)):
+            default = m.Num(min(max(d, lo), hi))
+    return replace(p, low=ov.low, high=ov.high, default=default, std=ov.std if ov.std is not None else p.std)
+
+
+def expand(plan: PlanNode, domain: m.Domain, task: m.Task) -> TreeNode:
+    """Turn the trimmed plan into the final tree."""
+    ex = Expander(domain, task)
+    ex._current_alias_binding = None
+
+    def walk(p: PlanNode) -> TreeNode:
+        if p.kind in ("sequence", "fallback"):
+            out = TreeNode(p.kind, p.kind, p.kind, p.source)
+            out.children = ex.children(p.kind, [walk(c) for c in p.children])
+            return out
+        if p.kind == "condition":
+            return ex.condition(p)
+        return ex.ground(p.behavior)
+
+    root = walk(plan)
+    root.spliceable = False
+    return root

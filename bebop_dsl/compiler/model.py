@@ -1,0 +1,368 @@
+"""The typed, immutable model of a domain and a task, as written by the user.
+
+The parser (:mod:`bebop_dsl.compiler.parse`) builds these frozen dataclasses from the
+Lark trees; the checker, planner and formatter only ever read them. Every node keeps the
+:class:`Pos` it came from so later stages can point errors at the source. Positions do
+not take part in equality, so two models parsed from differently laid out text compare
+equal when they say the same thing (the formatter's round-trip test relies on this).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Union
+
+
+@dataclass(frozen=True)
+class Pos:
+    """1-based line and column of a construct in its file."""
+
+    line: int
+    col: int
+
+
+NOPOS = Pos(0, 0)
+
+
+def _pos() -> Pos:
+    return field(default=NOPOS, compare=False, repr=False)
+
+
+# ---------------------------------------------------------------- expressions
+@dataclass(frozen=True)
+class Num:
+    value: float | int
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class Bool:
+    value: bool
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class Str:
+    value: str
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class Name:
+    """A bare name: an argument, a parameter, an object, a frame or an enum member."""
+
+    id: str
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class Vec:
+    items: tuple["Expr", "Expr", "Expr"]
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class Call:
+    fn: str
+    args: tuple["Expr", ...]
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class Op:
+    """An operator: ``+ - * / neg < <= > >= == != and or not``."""
+
+    op: str
+    args: tuple["Expr", ...]
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class Attr:
+    """Component ``x``, ``y`` or ``z`` of a vec3."""
+
+    name: str
+    of: "Expr"
+    pos: Pos = _pos()
+
+
+Expr = Union[Num, Bool, Str, Name, Vec, Call, Op, Attr]
+
+
+# ---------------------------------------------------------------- declarations
+@dataclass(frozen=True)
+class TypeRef:
+    """An argument type: object, frame, vec3, float, int, bool or enum {members}."""
+
+    kind: str
+    members: tuple[str, ...] = ()
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class ArgDecl:
+    """``name: type tag* [= default]`` — tags are requirements on object arguments."""
+
+    name: str
+    type: TypeRef
+    tags: tuple[str, ...] = ()
+    default: Expr | None = None
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class TermArg:
+    """One argument of a condition term, positional (``name`` None) or named."""
+
+    name: str | None
+    value: Expr
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class Term:
+    """A use of a condition: ``at(o, rel, target, free = true)``."""
+
+    name: str
+    args: tuple[TermArg, ...]
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class ParamDecl:
+    """A parameter of a behavior.
+
+    ``learn`` declarations are learnable (``learnable`` True); ``param`` declarations are
+    fixed values the tuner leaves alone. ``kind`` is real, int, vec3, ordinal or categorical
+    (for fixed parameters: real, int, vec3, bool). ``low``/``high`` hold a range,
+    ``values`` the ordered list of an ordinal or the choices of a categorical.
+    """
+
+    name: str
+    kind: str
+    learnable: bool
+    low: Expr | None = None
+    high: Expr | None = None
+    values: tuple[Expr, ...] = ()
+    default: Expr | None = None
+    std: Expr | None = None
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class PrimitiveDecl:
+    """A backend primitive and the names and types of its inputs."""
+
+    name: str
+    inputs: tuple[ArgDecl, ...]
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class ObservableDecl:
+    """A backend observable usable in check expressions, with its result type."""
+
+    name: str
+    args: tuple[ArgDecl, ...]
+    returns: str
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class ConditionDecl:
+    """A symbolic predicate: how the runtime checks it, and how facts exclude each other.
+
+    ``exclusive`` lists arguments: two facts of this condition that differ in one of them
+    (and agree on the rest) cannot hold together, e.g. ``exclusive o`` on ``grasped``.
+    ``conflicts`` lists other conditions that cannot hold together with this one.
+    """
+
+    name: str
+    args: tuple[ArgDecl, ...]
+    check: Expr | None
+    params: tuple[ParamDecl, ...] = ()
+    exclusive: tuple[str, ...] = ()
+    conflicts: tuple[Term, ...] = ()
+    label: str | None = None
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class RunInput:
+    name: str
+    value: Expr
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """Which primitive an action runs and what each of its inputs receives."""
+
+    primitive: str
+    inputs: tuple[RunInput, ...]
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class BodyCall:
+    """``reach(o, rel, target)`` inside a composite body or as an alias target."""
+
+    name: str
+    args: tuple[Expr, ...]
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class BodySeq:
+    """``sequence { ... }`` or ``sequence_memory { ... }`` (kind ``sequence_memory``)."""
+
+    kind: str
+    items: tuple["BodyItem", ...]
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class BodyRepeat:
+    """``repeat N { ... }``: the items, N times, in place."""
+
+    count: int
+    items: tuple["BodyItem", ...]
+    pos: Pos = _pos()
+
+
+BodyItem = Union[BodyCall, BodySeq, BodyRepeat]
+
+
+@dataclass(frozen=True)
+class BehaviorDecl:
+    """A planning action: an ``action``, a ``composite`` or an ``alias``.
+
+    - action: runs ``run`` (a primitive) with its ``params``;
+    - composite: after planning, replaced by the subtree ``body``;
+    - alias: after planning, replaced by the action ``target`` (called with the alias's
+      arguments); its ``params`` override the target's bounds of the same name.
+    ``post_check`` says whether the behavior checks its post-conditions itself before
+    running (the trimmer may then drop a check placed right before it).
+    """
+
+    kind: str
+    name: str
+    args: tuple[ArgDecl, ...]
+    pre: tuple[Term, ...] = ()
+    post: tuple[Term, ...] = ()
+    cost: float = 1
+    run: RunSpec | None = None
+    body: BodySeq | None = None
+    target: BodyCall | None = None
+    params: tuple[ParamDecl, ...] = ()
+    max_calls: int | None = None
+    post_check: bool = True
+    label: str | None = None
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class Domain:
+    name: str
+    backend: str | None
+    primitives: tuple[PrimitiveDecl, ...]
+    observables: tuple[ObservableDecl, ...]
+    conditions: tuple[ConditionDecl, ...]
+    behaviors: tuple[BehaviorDecl, ...]
+    path: str = field(default="", compare=False)
+    pos: Pos = _pos()
+
+    def condition(self, name: str) -> ConditionDecl | None:
+        return next((c for c in self.conditions if c.name == name), None)
+
+    def behavior(self, name: str) -> BehaviorDecl | None:
+        return next((b for b in self.behaviors if b.name == name), None)
+
+    def primitive(self, name: str) -> PrimitiveDecl | None:
+        return next((p for p in self.primitives if p.name == name), None)
+
+    def observable(self, name: str) -> ObservableDecl | None:
+        return next((o for o in self.observables if o.name == name), None)
+
+
+# ---------------------------------------------------------------- task
+@dataclass(frozen=True)
+class EnvEntry:
+    """``key: value`` in the env block; a range ``lo .. hi`` has ``high`` set."""
+
+    key: str
+    value: Expr
+    high: Expr | None = None
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class EnvDecl:
+    name: str
+    entries: tuple[EnvEntry, ...]
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class ObjectDecl:
+    """``object NAME = BINDING tag*``: a task object bound to a backend entity."""
+
+    name: str
+    binding: str
+    tags: tuple[str, ...]
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class Setting:
+    name: str
+    value: Expr
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class GoalDecl:
+    """``goal TERM [with param = value, ...]``: the settings fix condition parameters."""
+
+    term: Term
+    settings: tuple[Setting, ...] = ()
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class AffordanceDecl:
+    """A region where a primitive is afforded; ``center`` None means never afforded."""
+
+    primitive: str
+    center: Expr | None
+    threshold: Expr | None
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class OverrideDecl:
+    """``override behavior.param in lo .. hi [default d] [std s]``."""
+
+    behavior: str
+    param: str
+    low: Expr
+    high: Expr
+    default: Expr | None = None
+    std: Expr | None = None
+    pos: Pos = _pos()
+
+
+@dataclass(frozen=True)
+class Task:
+    name: str
+    domain: str | None
+    env: EnvDecl | None
+    objects: tuple[ObjectDecl, ...]
+    goals: tuple[GoalDecl, ...]
+    affordances: tuple[AffordanceDecl, ...] = ()
+    overrides: tuple[OverrideDecl, ...] = ()
+    initially: tuple[Term, ...] = ()
+    path: str = field(default="", compare=False)
+    pos: Pos = _pos()
+
+    def object(self, name: str) -> ObjectDecl | None:
+        return next((o for o in self.objects if o.name == name), None)

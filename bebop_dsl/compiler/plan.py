@@ -1,0 +1,259 @@
+"""The backchaining planner (BeBOP paper §III-A, DESIGN.md §3).
+
+The planner grows a behavior tree on a *symbolic* state (a set of facts):
+
+1. Start with a Sequence of the goal conditions.
+2. Tick the tree. Conditions succeed when their fact is in the state; actions always
+   succeed and apply their post-conditions (removing facts those exclude).
+3. The first condition that fails and has not been expanded yet is replaced by
+   ``Fallback(C, Sequence(pre(A)..., A))`` where A is the cheapest behavior whose
+   post-conditions contain C (ties: the one declared first).
+4. Conflicts: when an action inside child *i* of a sequence removes the fact guarded by
+   an earlier child *j*, child *i* is moved before child *j*. A sequence gives up after as
+   many moves as it has children.
+5. Repeat until a tick succeeds (at most 100 ticks; trees at most 100 deep).
+
+The result is a :class:`PlanNode` tree; :mod:`trim` and :mod:`expand` finish it.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from bebop_dsl.errors import BebopError, Diagnostic
+from bebop_dsl.compiler import model as m
+from bebop_dsl.compiler.ground import (NONE_FRAME, Fact, GroundBehavior, fmt_value, make_fact, normalize)
+from bebop_dsl.compiler.check import literal_value, bind_term_args
+
+MAX_TICKS = 100
+MAX_DEPTH = 100
+
+
+@dataclass(eq=False)
+class PlanNode:
+    """A node of the tree being planned.
+
+    kind: ``sequence``, ``fallback``, ``condition`` or ``action``. Conditions carry ``fact``
+    (and the goal ``settings`` that fix its parameters), actions ``behavior``.
+    ``expanded`` marks a condition the planner already backchained from.
+    """
+
+    kind: str
+    children: list["PlanNode"] = field(default_factory=list)
+    fact: Fact | None = None
+    behavior: GroundBehavior | None = None
+    expanded: bool = False
+    settings: tuple[m.Setting, ...] = ()
+    source: tuple[str, m.Pos] = ("", m.NOPOS)
+    goal: m.GoalDecl | None = None
+
+    def guard(self) -> Fact | None:
+        """The fact this subtree establishes (its condition, or its fallback's condition)."""
+        if self.kind == "condition":
+            return self.fact
+        if self.kind == "fallback" and self.children and self.children[0].kind == "condition":
+            return self.children[0].fact
+        return None
+
+
+class _Conflict(Exception):
+    def __init__(self, seq: PlanNode, earlier: int, later: int, fact: Fact):
+        super().__init__()
+        self.seq, self.earlier, self.later, self.fact = seq, earlier, later, fact
+
+
+class Planner:
+    """Plans one task over one domain. Use :func:`plan`."""
+
+    def __init__(self, domain: m.Domain, task: m.Task):
+        self.domain, self.task = domain, task
+        self.objects = {o.name: o for o in task.objects}
+
+    # ------------------------------------------------------------ errors
+    def error(self, node: PlanNode, message: str) -> BebopError:
+        goal = node.goal
+        if goal is not None:
+            return BebopError([Diagnostic(self.task.path, goal.pos.line, goal.pos.col, message)])
+        return BebopError([Diagnostic(self.task.path, None, None, message)])
+
+    # ------------------------------------------------------------ symbolic state
+    def excludes(self, new: Fact, old: Fact) -> bool:
+        """Can ``old`` no longer hold once ``new`` holds?"""
+        if new == old:
+            return False
+        if new.name == old.name:
+            excl = new.cond.exclusive
+            if not excl:
+                return False
+            names = [a.name for a in new.cond.args]
+            same_rest = all(nv == ov for n, nv, ov in zip(names, new.values, old.values) if n not in excl)
+            return same_rest
+        conflicts = {t.name for t in new.cond.conflicts} | set()
+        back = {t.name for t in old.cond.conflicts}
+        return old.name in conflicts or new.name in back
+
+    def apply(self, behavior: GroundBehavior, state: dict) -> set:
+        removed = set()
+        for fact in behavior.posts(self.domain):
+            for key, old in list(state.items()):
+                if self.excludes(fact, old):
+                    del state[key]
+                    removed.add(key)
+            state[fact] = fact
+        return removed
+
+    def tick(self, node: PlanNode, state: dict, path: list) -> tuple[bool, PlanNode | None]:
+        """Returns (success, the unexpanded condition that failed)."""
+        if len(path) > MAX_DEPTH:
+            raise self.error(node, f"the planned tree is deeper than {MAX_DEPTH} levels; "
+                                   "the domain's pre-conditions probably loop")
+        if node.kind == "condition":
+            if node.fact in state:
+                return True, None
+            return False, None if node.expanded else node
+        if node.kind == "action":
+            removed = self.apply(node.behavior, state)
+            if removed:
+                for seq, i in path:
+                    if seq.children[i] is node:
+                        continue  # an action may consume its own pre-conditions
+                    for j in range(i):
+                        guard = seq.children[j].guard()
+                        if guard is not None and guard in removed:
+                            raise _Conflict(seq, j, i, guard)
+            return True, None
+        if node.kind == "sequence":
+            for i, child in enumerate(node.children):
+                ok, culprit = self.tick(child, state, path + [(node, i)])
+                if not ok:
+                    return False, culprit
+            return True, None
+        culprit = None  # fallback
+        for child in node.children:
+            ok, c = self.tick(child, state, path)
+            if ok:
+                return True, None
+            culprit = c or culprit
+        return False, culprit
+
+    # ------------------------------------------------------------ backchaining
+    def achiever(self, node: PlanNode) -> GroundBehavior:
+        """The cheapest behavior that achieves the node's fact, or a BebopError saying why none does."""
+        fact = node.fact
+        best, reasons, offered = None, [], False
+        for decl in self.domain.behaviors:
+            for post in decl.post:
+                if post.name != fact.name:
+                    continue
+                offered = True
+                binding, why = self.match(decl, post, fact)
+                if binding is None:
+                    if why:
+                        reasons.append(why)
+                    continue
+                if best is None or decl.cost < best.decl.cost:
+                    best = GroundBehavior(decl, binding)
+        if best is not None:
+            return best
+        message = f"no action achieves `{fact}`"
+        if not offered:
+            message += f": no action has `{fact.name}` among its post-conditions"
+        elif reasons:
+            message += ": " + "; ".join(dict.fromkeys(reasons))
+        if node.goal is not None and str(fact) != str_goal(self.domain, node.goal):
+            message += f" (needed for goal `{str_goal(self.domain, node.goal)}`)"
+        raise self.error(node, message)
+
+    def match(self, decl: m.BehaviorDecl, post: m.Term, fact: Fact) -> tuple[dict | None, str]:
+        """Bind ``decl``'s arguments so that ``post`` equals ``fact``; else (None, reason)."""
+        arg_decls = {a.name: a for a in decl.args}
+        bound = bind_term_args(post, fact.cond, None)
+        binding: dict = {}
+        for cond_arg, value in zip(fact.cond.args, fact.values):
+            e = bound[cond_arg.name]
+            if isinstance(e, m.Name) and e.id in arg_decls:
+                if e.id in binding and binding[e.id] != value:
+                    return None, ""
+                binding[e.id] = value
+            else:
+                lit = e.id if isinstance(e, m.Name) else literal_value(e)
+                if normalize(lit, cond_arg.type.kind) != value:
+                    return None, ""
+        for a in decl.args:
+            if a.name in binding:
+                continue
+            if a.type.kind in ("object", "frame"):
+                found = next((o.name for o in self.task.objects if set(a.tags) <= set(o.tags)), None)
+                if found is None:
+                    need = " ".join(a.tags) + " " if a.tags else ""
+                    return None, f"`{decl.name}` needs a {need}object for `{a.name}` and the task has none"
+                binding[a.name] = found
+            elif a.default is not None:
+                binding[a.name] = normalize(literal_value(a.default), a.type.kind)
+            else:
+                return None, f"`{decl.name}` cannot tell which `{a.name}` to use"
+        for a in decl.args:
+            value = binding[a.name]
+            if a.type.kind == "object" and value == NONE_FRAME:
+                return None, f"`{decl.name}` needs an object for `{a.name}`, not the frame `none`"
+            if a.type.kind in ("object", "frame") and a.tags:
+                obj = self.objects.get(value)
+                missing = [t for t in a.tags if obj is None or t not in obj.tags]
+                if missing:
+                    return None, (f"`{decl.name}` needs a {' '.join(a.tags)} object "
+                                  f"(`{value}` is not tagged {' '.join(missing)})")
+        return {a.name: binding[a.name] for a in decl.args}, ""
+
+    def expand(self, node: PlanNode) -> None:
+        """Replace failing condition ``node`` (in place) by Fallback(C, Sequence(pre..., A))."""
+        behavior = self.achiever(node)
+        src = (self.domain.path, behavior.decl.pos)
+        cond = PlanNode("condition", fact=node.fact, expanded=True, settings=node.settings,
+                        source=node.source, goal=node.goal)
+        pres = [PlanNode("condition", fact=f, source=(self.domain.path, t.pos), goal=node.goal)
+                for f, t in zip(behavior.pres(self.domain), behavior.decl.pre)]
+        action = PlanNode("action", behavior=behavior, source=src, goal=node.goal)
+        node.kind, node.fact, node.settings = "fallback", None, ()
+        node.children = [cond, PlanNode("sequence", pres + [action], source=src, goal=node.goal)]
+
+    # ------------------------------------------------------------ main loop
+    def run(self) -> PlanNode:
+        goals = [PlanNode("condition", fact=make_fact(self.domain, g.term, {}), settings=g.settings,
+                          source=(self.task.path, g.pos), goal=g) for g in self.task.goals]
+        root = PlanNode("sequence", goals, source=(self.task.path, self.task.pos))
+        initial = [make_fact(self.domain, t, {}) for t in self.task.initially]
+        moves: dict[int, int] = {}
+        for _ in range(MAX_TICKS):
+            state = {f: f for f in initial}
+            try:
+                ok, culprit = self.tick(root, state, [])
+            except _Conflict as c:
+                count = moves[id(c.seq)] = moves.get(id(c.seq), 0) + 1
+                if count > len(c.seq.children):
+                    later = c.seq.children[c.later]
+                    raise self.error(later, f"conflicting goals: achieving `{describe(later)}` undoes "
+                                            f"`{c.fact}`, and no order of the {len(c.seq.children)} "
+                                            "subtrees avoids it") from None
+                moved = c.seq.children.pop(c.later)
+                c.seq.children.insert(c.earlier, moved)
+                continue
+            if ok:
+                return root
+            if culprit is None:  # pragma: no cover - actions always succeed symbolically
+                raise BebopError("internal: planner found a failing tree without a failing condition")
+            self.expand(culprit)
+        raise self.error(root.children[0] if root.children else root,
+                         f"the planner gave up after {MAX_TICKS} ticks without a tree that reaches the goals")
+
+
+def describe(node: PlanNode) -> str:
+    guard = node.guard()
+    return str(guard) if guard is not None else node.kind
+
+
+def str_goal(domain: m.Domain, goal: m.GoalDecl) -> str:
+    return str(make_fact(domain, goal.term, {}))
+
+
+def plan(domain: m.Domain, task: m.Task) -> PlanNode:
+    """Plan the task: a tree of PlanNode (before trimming and expansion)."""
+    return Planner(domain, task).run()
