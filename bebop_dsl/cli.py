@@ -1,0 +1,148 @@
+"""The ``bebop`` command line.
+
+Exit status: 0 success, 2 user error (a bad file or argument: the message says
+``file:line:col: error: ...``), 1 internal error (a bug: one line asking for a report;
+the traceback only with ``bebop --debug ...``). All commands get this handling from
+:class:`BebopGroup`, so commands added later (``run``, ``tune``) need nothing extra.
+"""
+from __future__ import annotations
+
+import sys
+import traceback
+
+import click
+
+from bebop_dsl import __version__
+from bebop_dsl.errors import BebopError
+
+USER_ERROR = 2
+INTERNAL_ERROR = 1
+REPORT_URL = "https://github.com/bebop-dsl/bebop/issues"
+
+
+class BebopGroup(click.Group):
+    """A click group that turns exceptions into the exit codes above, in one place."""
+
+    def invoke(self, ctx: click.Context):
+        try:
+            return super().invoke(ctx)
+        except (click.exceptions.Exit, click.exceptions.Abort, click.ClickException):
+            raise
+        except BebopError as err:
+            click.echo(err.render(), err=True)
+            ctx.exit(USER_ERROR)
+        except KeyboardInterrupt:
+            click.echo("interrupted", err=True)
+            ctx.exit(130)
+        except Exception as err:  # noqa: BLE001 - this is the last line of defence
+            if ctx.obj and ctx.obj.get("debug"):
+                traceback.print_exc()
+            click.echo(f"bebop: internal error ({type(err).__name__}: {err}); this is a bug, please report it "
+                       f"at {REPORT_URL} (rerun with `bebop --debug ...` for the traceback)", err=True)
+            ctx.exit(INTERNAL_ERROR)
+
+
+@click.group(cls=BebopGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.option("--debug", is_flag=True, help="Print a traceback on internal errors.")
+@click.version_option(__version__, prog_name="bebop")
+@click.pass_context
+def cli(ctx: click.Context, debug: bool) -> None:
+    """Turn a robot task description into a behavior-tree policy (BeBOP).
+
+    \b
+    Typical use:
+      bebop check domains/robosuite.bdl tasks/lift.goal
+      bebop compile domains/robosuite.bdl tasks/lift.goal -o lift.json
+      bebop show lift.json
+    """
+    ctx.ensure_object(dict)
+    ctx.obj["debug"] = debug
+
+
+@cli.command("compile")
+@click.argument("domain", type=click.Path(dir_okay=False))
+@click.argument("task", type=click.Path(dir_okay=False))
+@click.option("-o", "--output", type=click.Path(dir_okay=False, writable=True),
+              help="Write tree.json here (default: standard output).")
+def compile_command(domain: str, task: str, output: str | None) -> None:
+    """Compile DOMAIN (.bdl) and TASK (.goal) into a behavior tree (tree.json).
+
+    The planner builds the tree from the goals and the behaviors' pre- and
+    post-conditions; the result lists every learnable parameter with its bounds.
+
+    \b
+    Example:
+      bebop compile domains/robosuite.bdl tasks/lift.goal -o lift.json
+    """
+    from bebop_dsl.compiler import compile_to_text
+
+    text = compile_to_text(domain, task)
+    if output is None:
+        click.echo(text, nl=False)
+        return
+    try:
+        with open(output, "w", encoding="utf-8", newline="\n") as f:
+            f.write(text)
+    except OSError as err:
+        raise BebopError.at(output, None, None, f"cannot write: {err.strerror}") from None
+
+
+@cli.command("check")
+@click.argument("domain", type=click.Path(dir_okay=False))
+@click.argument("task", type=click.Path(dir_okay=False), required=False)
+def check_command(domain: str, task: str | None) -> None:
+    """Check DOMAIN (and TASK) for mistakes without writing a tree.
+
+    With a TASK the planner runs too, so an unreachable goal is reported.
+
+    \b
+    Examples:
+      bebop check domains/robosuite.bdl
+      bebop check domains/robosuite.bdl tasks/door.goal
+    """
+    from bebop_dsl.compiler import compile_texts, load, read_sources
+
+    sources = read_sources(domain, task)
+    if task is None:
+        d, _ = load(sources)
+        click.echo(f"ok: domain {d.name}: {len(d.conditions)} conditions, {len(d.behaviors)} behaviors, "
+                   f"{len(d.primitives)} primitives")
+        return
+    doc = compile_texts(sources)
+    learnable = sum(1 for p in doc["parameters"] if p["learnable"])
+    nodes = _count(doc["root"])
+    click.echo(f"ok: task {doc['task']}: {nodes} nodes, {learnable} learnable parameters")
+
+
+def _count(node) -> int:
+    return 1 + sum(_count(c) for c in node.get("children", []))
+
+
+@cli.command("show")
+@click.argument("tree", type=click.Path(dir_okay=False))
+@click.option("--format", "fmt", type=click.Choice(["text", "json", "dot"]), default="text", show_default=True,
+              help="text: a unicode tree with parameters and bounds; json: the validated file; dot: Graphviz.")
+def show_command(tree: str, fmt: str) -> None:
+    """Show a compiled TREE (tree.json).
+
+    \b
+    Examples:
+      bebop show lift.json
+      bebop show lift.json --format dot | dot -Tpng > lift.png
+    """
+    from bebop_dsl.compiler.emit import dumps
+    from bebop_dsl.show import render_dot, render_text
+    from bebop_dsl.treefile import load_tree
+
+    doc = load_tree(tree)
+    text = {"text": render_text, "json": dumps, "dot": render_dot}[fmt](doc)
+    click.echo(text, nl=False)
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Console entry point (``bebop``)."""
+    cli.main(args=argv, prog_name="bebop")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    main(sys.argv[1:])

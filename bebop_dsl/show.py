@@ -1,0 +1,70 @@
+"""Render a tree.json document for people: unicode text (py_trees style), JSON or Graphviz dot."""
+from __future__ import annotations
+
+import json
+
+SYMBOLS = {"sequence": "[-]", "sequence_memory": "{-}", "fallback": "[o]", "condition": "-?-", "action": "-->"}
+
+
+def _fmt(v) -> str:
+    return f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def _param_lines(params: list[dict]) -> list[str]:
+    """One line per parameter group: name, bounds and default (vec3 components joined)."""
+    groups: dict[str, list[dict]] = {}
+    for p in params:
+        groups.setdefault(p["group"], []).append(p)
+    lines = []
+    for group, ps in groups.items():
+        def comp(key):
+            vals = [_fmt(p[key]) for p in ps]
+            return vals[0] if len(ps) == 1 else "(" + ", ".join(vals) + ")"
+        if not ps[0]["learnable"]:
+            lines.append(f"{group} = {comp('default')} (fixed)")
+        elif ps[0]["type"] in ("real", "integer"):
+            lines.append(f"{group} ∈ {comp('low')} .. {comp('high')}  default {comp('default')}  std {comp('std')}")
+        elif ps[0]["type"] == "ordinal":
+            lines.append(f"{group} ∈ {ps[0]['values']}  default {_fmt(ps[0]['default'])}")
+        else:
+            lines.append(f"{group} ∈ {{{', '.join(ps[0]['choices'])}}}  default {ps[0]['default']}")
+    return lines
+
+
+def render_text(doc: dict) -> str:
+    by_node: dict[str, list[dict]] = {}
+    for p in doc["parameters"]:
+        by_node.setdefault(p["node"], []).append(p)
+    out = [f"{doc['task']}  ({doc['domain']} on {doc['backend']}, env {doc['env']['name']})"]
+
+    def walk(node, prefix: str, last: bool, top: bool):
+        branch = "" if top else ("└── " if last else "├── ")
+        extra = f"  [{node['primitive']}]" if node["type"] == "action" and node["primitive"] != node["name"] else ""
+        out.append(f"{prefix}{branch}{SYMBOLS[node['type']]} {node['label']}{extra}")
+        child_prefix = prefix + ("" if top else ("    " if last else "│   "))
+        for line in _param_lines(by_node.get(node["id"], [])):
+            out.append(f"{child_prefix}{'│' if node.get('children') else ' '}     {line}")
+        children = node.get("children", [])
+        for i, child in enumerate(children):
+            walk(child, child_prefix, i == len(children) - 1, False)
+
+    walk(doc["root"], "", True, True)
+    return "\n".join(out) + "\n"
+
+
+def render_dot(doc: dict) -> str:
+    shapes = {"sequence": "box", "sequence_memory": "box", "fallback": "octagon", "condition": "ellipse",
+              "action": "box"}
+    lines = ["digraph bebop {", "  node [fontname=\"Helvetica\"];"]
+
+    def walk(node):
+        label = SYMBOLS[node["type"]] + " " + node["label"]
+        style = ', style="rounded,filled", fillcolor="#e8f0ff"' if node["type"] == "action" else ""
+        lines.append(f"  {node['id']} [label={json.dumps(label)}, shape={shapes[node['type']]}{style}];")
+        for child in node.get("children", []):
+            lines.append(f"  {node['id']} -> {child['id']};")
+            walk(child)
+
+    walk(doc["root"])
+    lines.append("}")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,74 @@
+"""Read and validate tree.json files (docs/tree-format.md).
+
+:func:`load_tree` is the one way the runtime and ``bebop show`` read a compiled tree. It
+refuses anything that is not a valid format-1 tree with a :class:`BebopError` saying
+where the problem is (the JSON path inside the file), so a hand-edited or truncated tree
+never reaches the simulator.
+"""
+from __future__ import annotations
+
+import json
+from functools import lru_cache
+from pathlib import Path
+
+import jsonschema
+
+from bebop_dsl.errors import BebopError, Diagnostic
+
+SCHEMA_PATH = Path(__file__).resolve().parent / "schema" / "tree.schema.json"
+
+
+@lru_cache(maxsize=1)
+def _validator():
+    schema = json.loads(SCHEMA_PATH.read_text(encoding="utf-8"))
+    return jsonschema.Draft202012Validator(schema)
+
+
+def _where(error) -> str:
+    parts = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in error.absolute_path)
+    return parts[1:] if parts.startswith(".") else parts or "(top level)"
+
+
+def validate_tree(doc, path: str = "<tree>") -> dict:
+    """Validate a parsed tree document; raise BebopError listing the problems."""
+    if isinstance(doc, dict) and doc.get("format") == "bebop-tree" and doc.get("version") not in (None, 1):
+        raise BebopError([Diagnostic(path, None, None,
+                                     f"tree format version {doc.get('version')!r} is not supported "
+                                     "(this bebop reads version 1); recompile with `bebop compile`")])
+    errors = sorted(_validator().iter_errors(doc), key=lambda e: list(map(str, e.absolute_path)))
+    if errors:
+        diagnostics = []
+        for e in errors[:10]:
+            best = jsonschema.exceptions.best_match([e])
+            diagnostics.append(Diagnostic(path, None, None, f"invalid tree at {_where(best)}: {best.message}"))
+        raise BebopError(diagnostics)
+    ids = set()
+    stack = [doc["root"]]
+    while stack:
+        node = stack.pop()
+        if node["id"] in ids:
+            raise BebopError([Diagnostic(path, None, None, f"invalid tree: duplicate node id {node['id']}")])
+        ids.add(node["id"])
+        stack.extend(node.get("children", []))
+    for p in doc["parameters"]:
+        if p["node"] not in ids:
+            raise BebopError([Diagnostic(path, None, None,
+                                         f"invalid tree: parameter {p['name']} names unknown node {p['node']}")])
+    return doc
+
+
+def load_tree(path) -> dict:
+    """Read, parse and validate a tree.json file; BebopError on any problem."""
+    shown = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise BebopError([Diagnostic(shown, None, None, "no such file")]) from None
+    except (OSError, UnicodeDecodeError) as err:
+        raise BebopError([Diagnostic(shown, None, None, f"cannot read tree file: {err}")]) from None
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise BebopError([Diagnostic(shown, err.lineno, err.colno, f"not valid JSON: {err.msg}")],
+                         {shown: text}) from None
+    return validate_tree(doc, shown)
