@@ -79,7 +79,7 @@ class Expander:
         label_values = dict(values)
         for decl in params:
             label_values[decl.name] = literal_value(decl.default) if decl.default is not None else "?"
-        return TreeNode("condition", cond.name, format_label(cond.label, cond.name, label_values), p.source,
+        return TreeNode("condition", cond.name, format_label(cond.label, cond.name, label_values if cond.label else values), p.source,
                         args=values, arg_types={a.name: a.type.kind for a in cond.args},
                         params=params, check=cond.check)
 
