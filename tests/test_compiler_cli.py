@@ -1,0 +1,95 @@
+"""Exit codes, messages and the schema check, through click's CliRunner and a subprocess."""
+import json
+import subprocess
+import sys
+
+from click.testing import CliRunner
+
+from bebop_dsl.cli import cli
+from conftest import ROOT
+
+DOMAIN = "domains/robosuite.bdl"
+
+
+def run(*args):
+    return CliRunner().invoke(cli, list(args))
+
+
+def test_compile_to_stdout_and_file(tmp_path):
+    result = run("compile", DOMAIN, "tasks/lift.goal")
+    assert result.exit_code == 0
+    assert json.loads(result.output)["task"] == "lift"
+    out = tmp_path / "lift.json"
+    assert run("compile", DOMAIN, "tasks/lift.goal", "-o", str(out)).exit_code == 0
+    assert out.read_text() == result.output
+
+
+def test_check_ok():
+    result = run("check", DOMAIN, "tasks/door.goal")
+    assert result.exit_code == 0 and result.output.startswith("ok: task door:")
+    result = run("check", DOMAIN)
+    assert result.exit_code == 0 and result.output.startswith("ok: domain robosuite")
+
+
+def test_user_error_exit_2(tmp_path):
+    bad = tmp_path / "bad.goal"
+    bad.write_text("task t\nenv E { horizon: 1, origin: (0, 0, 0) }\ngoal grasped(ghost)\n")
+    result = run("compile", DOMAIN, str(bad))
+    assert result.exit_code == 2
+    assert f"{bad.as_posix()}:3:14: error: goal over an unknown object `ghost`" in result.output
+
+
+def test_missing_file_and_usage_errors_exit_2():
+    assert run("compile", DOMAIN, "tasks/nope.goal").exit_code == 2
+    assert run("compile", DOMAIN).exit_code == 2
+    assert run("show", "x.json", "--format", "png").exit_code == 2
+    assert run("frobnicate").exit_code == 2
+
+
+def test_internal_error_exit_1(monkeypatch):
+    import bebop_dsl.compiler as compiler
+
+    def boom(*a):
+        raise RuntimeError("kaput")
+    monkeypatch.setattr(compiler, "compile_to_text", boom)
+    result = run("compile", DOMAIN, "tasks/lift.goal")
+    assert result.exit_code == 1
+    assert "internal error" in result.output and "please report" in result.output
+    assert "Traceback" not in result.output
+
+
+def test_show_formats(tmp_path):
+    tree = tmp_path / "door.json"
+    run("compile", DOMAIN, "tasks/door.goal", "-o", str(tree))
+    text = run("show", str(tree))
+    assert text.exit_code == 0
+    assert "-?- door angle > 0.3" in text.output and "reach[1].offset ∈" in text.output
+    assert run("show", str(tree), "--format", "dot").output.startswith("digraph bebop {")
+    assert json.loads(run("show", str(tree), "--format", "json").output)["task"] == "door"
+
+
+def test_broken_tree_is_refused(tmp_path):
+    doc = json.loads(run("compile", DOMAIN, "tasks/lift.goal").output)
+    del doc["root"]["children"][1]["children"][0]["primitive"]
+    doc["parameters"][0]["type"] = "float"
+    broken = tmp_path / "broken.json"
+    broken.write_text(json.dumps(doc))
+    result = run("show", str(broken))
+    assert result.exit_code == 2
+    assert f"{broken}: error: invalid tree at " in result.output
+    assert "'primitive' is a required property" in result.output
+    assert "parameters[0].type" in result.output
+    truncated = tmp_path / "truncated.json"
+    truncated.write_text('{"format": "bebop-tree",')
+    result = run("show", str(truncated))
+    assert result.exit_code == 2 and "not valid JSON" in result.output
+
+
+def test_subprocess_no_traceback(tmp_path):
+    bad = tmp_path / "bad.bdl"
+    bad.write_text("domain x\naction a(o: object\n")
+    proc = subprocess.run([sys.executable, "-m", "bebop_dsl", "check", str(bad)], capture_output=True,
+                          text=True, cwd=ROOT)
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr + proc.stdout
+    assert f"{bad.as_posix()}:3:1: error: syntax error" in proc.stderr
