@@ -92,4 +92,4 @@ def test_subprocess_no_traceback(tmp_path):
                           text=True, cwd=ROOT)
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr + proc.stdout
-    assert f"{bad.as_posix()}:3:1: error: syntax error" in proc.stderr
+    assert f"{bad.as_posix()}:2:19: error: syntax error: unexpected end of file" in proc.stderr
