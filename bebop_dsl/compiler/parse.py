@@ -6,6 +6,8 @@ them into a :class:`~bebop_dsl.errors.BebopError` that says in words what was ex
 """
 from __future__ import annotations
 
+import hashlib
+import tempfile
 from functools import lru_cache
 from pathlib import Path
 
@@ -30,11 +32,24 @@ _TERMINAL_WORDS = {
 }
 
 
+def _cache_file(kind: str) -> str:
+    """Where Lark caches the built LALR tables (building them takes most of startup).
+
+    The name hashes every grammar file, so editing common.lark invalidates the cache
+    (Lark's own key covers only the top grammar's text).
+    """
+    digest = hashlib.sha256(lark.__version__.encode())
+    for grammar in sorted(GRAMMAR_DIR.glob("*.lark")):
+        digest.update(grammar.read_bytes())
+    return str(Path(tempfile.gettempdir()) / f"bebop-{kind}-{digest.hexdigest()[:16]}.lark-cache")
+
+
 @lru_cache(maxsize=None)
 def _parser(kind: str) -> lark.Lark:
     path = GRAMMAR_DIR / f"{kind}.lark"
     return lark.Lark(path.read_text(encoding="utf-8"), parser="lalr", import_paths=[str(GRAMMAR_DIR)],
-                     propagate_positions=True, maybe_placeholders=False, source_path=str(path))
+                     propagate_positions=True, maybe_placeholders=False, source_path=str(path),
+                     cache=_cache_file(kind))
 
 
 def _pos_of(token) -> m.Pos:
