@@ -19,7 +19,7 @@ from dataclasses import dataclass, field, replace
 
 from bebop_dsl.compiler import model as m
 from bebop_dsl.compiler.check import literal_value
-from bebop_dsl.compiler.ground import Fact, GroundBehavior, bind_call, fmt_value, format_label
+from bebop_dsl.compiler.ground import Fact, GroundBehavior, bind_call, format_label
 from bebop_dsl.compiler.plan import PlanNode
 
 
@@ -43,20 +43,23 @@ class TreeNode:
 
 
 class Expander:
+    """Builds TreeNodes from a trimmed plan (see the module docstring)."""
+
     def __init__(self, domain: m.Domain, task: m.Task):
         self.domain, self.task = domain, task
 
-    def node(self, p: PlanNode) -> TreeNode:
+    def plan_node(self, p: PlanNode) -> TreeNode:
         if p.kind in ("sequence", "fallback"):
             out = TreeNode(p.kind, p.kind, p.kind, p.source)
-            out.children = self.children(p.kind, [self.node(c) for c in p.children])
+            out.children = self.splice(p.kind, [self.plan_node(c) for c in p.children])
             return out
         if p.kind == "condition":
             return self.condition(p)
-        return self.behavior(p.behavior, p.behavior.decl.name)
+        return self.behavior(p.behavior)
 
     @staticmethod
-    def children(kind: str, nodes: list[TreeNode]) -> list[TreeNode]:
+    def splice(kind: str, nodes: list[TreeNode]) -> list[TreeNode]:
+        """Children of a ``kind`` node, with composite sequences merged into a sequence parent."""
         out = []
         for n in nodes:
             if n.spliceable and n.kind == kind == "sequence":
@@ -77,47 +80,44 @@ class Expander:
             params.append(decl)
         values = dict(p.fact.binding)
         label_values = dict(values)
-        for decl in params:
+        for decl in params:  # a label may show parameters at their defaults: "door angle > 0.3"
             label_values[decl.name] = literal_value(decl.default) if decl.default is not None else "?"
-        return TreeNode("condition", cond.name, format_label(cond.label, cond.name, label_values if cond.label else values), p.source,
-                        args=values, arg_types={a.name: a.type.kind for a in cond.args},
-                        params=params, check=cond.check)
+        label = format_label(cond.label, cond.name, label_values if cond.label else values)
+        return TreeNode("condition", cond.name, label, p.source, args=values,
+                        arg_types={a.name: a.type.kind for a in cond.args}, params=params, check=cond.check)
 
-    def behavior(self, g: GroundBehavior, planning_name: str, via: m.BehaviorDecl | None = None) -> TreeNode:
-        decl = g.decl
-        if decl.kind == "alias":
-            target = bind_call(self.domain, decl.target, g.binding)
-            return self.behavior(target, planning_name, via=decl)
-        if decl.kind == "composite":
+    def behavior(self, g: GroundBehavior) -> TreeNode:
+        """Expand a ground planning behavior of any kind."""
+        if g.decl.kind == "composite":
             return self.composite(g)
-        posts = (GroundBehavior(via, self._alias_binding(via, g)).posts(self.domain) if via is not None
-                 else g.posts(self.domain))
-        label_decl = via if via is not None and via.label is not None else decl
-        label_binding = self._alias_binding(via, g) if label_decl is via else g.binding
-        params = self.params(decl, via, planning_name)
-        return TreeNode("action", decl.name, format_label(label_decl.label, decl.name, label_binding),
-                        (self.domain.path, (via or decl).pos),
-                        args=dict(g.binding), arg_types={a.name: a.type.kind for a in decl.args},
-                        params=params, run=decl.run,
-                        max_calls=(via.max_calls if via is not None and via.max_calls else None)
-                        or decl.max_calls or 1,
-                        posts=posts)
+        if g.decl.kind == "alias":
+            target = bind_call(self.domain, g.decl.target, g.binding)
+            return self.action(target, alias=g)
+        return self.action(g)
 
-    def _alias_binding(self, via, g):
-        return self._current_alias_binding
+    def action(self, g: GroundBehavior, alias: GroundBehavior | None = None) -> TreeNode:
+        """An action node; with ``alias``, the alias's posts, label, source and overrides apply."""
+        decl = g.decl
+        planner_view = alias or g     # what the planner chose: its posts, label and source
+        label_of = alias if alias is not None and alias.decl.label is not None else g
+        max_calls = (alias.decl.max_calls if alias is not None else None) or decl.max_calls or 1
+        return TreeNode("action", decl.name, format_label(label_of.decl.label, decl.name, label_of.binding),
+                        (self.domain.path, planner_view.decl.pos),
+                        args=dict(g.binding), arg_types={a.name: a.type.kind for a in decl.args},
+                        params=self.params(decl, alias.decl if alias is not None else None),
+                        run=decl.run, max_calls=max_calls, posts=planner_view.posts(self.domain))
 
     def composite(self, g: GroundBehavior) -> TreeNode:
-        body = g.decl.body
-        node = self.body(body, g)
+        node = self.body(g.decl.body, g)
         node.name = g.decl.name
         node.label = format_label(g.decl.label, g.decl.name, g.binding)
         node.source = (self.domain.path, g.decl.pos)
         node.spliceable = True
         return node
 
-    def body(self, item, g: GroundBehavior) -> TreeNode:
+    def body(self, item: m.BodySeq, g: GroundBehavior) -> TreeNode:
         out = TreeNode(item.kind, item.kind, item.kind, (self.domain.path, item.pos))
-        out.children = self.children(item.kind, self.items(item.items, g))
+        out.children = self.splice(item.kind, self.items(item.items, g))
         return out
 
     def items(self, items, g: GroundBehavior) -> list[TreeNode]:
@@ -129,34 +129,19 @@ class Expander:
             elif isinstance(item, m.BodySeq):
                 out.append(self.body(item, g))
             else:
-                member = bind_call(self.domain, item, g.binding)
-                out.append(self.expand_member(member))
+                out.append(self.behavior(bind_call(self.domain, item, g.binding)))
         return out
 
-    def expand_member(self, member: GroundBehavior) -> TreeNode:
-        return self.ground(member)
-
-    def ground(self, g: GroundBehavior) -> TreeNode:
-        """Expand any ground behavior (remembering an alias's own binding for its posts)."""
-        if g.decl.kind == "alias":
-            saved = getattr(self, "_current_alias_binding", None)
-            self._current_alias_binding = g.binding
-            try:
-                target = bind_call(self.domain, g.decl.target, g.binding)
-                return self.behavior(target, g.decl.name, via=g.decl)
-            finally:
-                self._current_alias_binding = saved
-        return self.behavior(g, g.decl.name)
-
-    def params(self, action: m.BehaviorDecl, via: m.BehaviorDecl | None, planning_name: str) -> list[m.ParamDecl]:
-        own = {p.name: p for p in via.params} if via is not None else {}
+    def params(self, action: m.BehaviorDecl, alias: m.BehaviorDecl | None) -> list[m.ParamDecl]:
+        """The action's parameters after the alias's and then the task's overrides."""
+        own = {p.name: p for p in alias.params} if alias is not None else {}
+        names = [action.name] + ([alias.name] if alias is not None else [])  # most specific last
         result = []
         for p in action.params:
             p = own.get(p.name, p)
-            for behavior_name in (action.name, planning_name):
+            for behavior_name in names:
                 for ov in self.task.overrides:
-                    if ov.behavior == behavior_name and ov.param == p.name and (behavior_name != action.name
-                                                                               or ov.behavior == action.name):
+                    if ov.behavior == behavior_name and ov.param == p.name:
                         p = apply_override(p, ov)
             result.append(p)
         return result
@@ -177,18 +162,6 @@ def apply_override(p: m.ParamDecl, ov: m.OverrideDecl) -> m.ParamDecl:
 
 def expand(plan: PlanNode, domain: m.Domain, task: m.Task) -> TreeNode:
     """Turn the trimmed plan into the final tree."""
-    ex = Expander(domain, task)
-    ex._current_alias_binding = None
-
-    def walk(p: PlanNode) -> TreeNode:
-        if p.kind in ("sequence", "fallback"):
-            out = TreeNode(p.kind, p.kind, p.kind, p.source)
-            out.children = ex.children(p.kind, [walk(c) for c in p.children])
-            return out
-        if p.kind == "condition":
-            return ex.condition(p)
-        return ex.ground(p.behavior)
-
-    root = walk(plan)
+    root = Expander(domain, task).plan_node(plan)
     root.spliceable = False
     return root
