@@ -19,7 +19,9 @@ def _param_lines(params: list[dict]) -> list[str]:
     for group, ps in groups.items():
         def comp(key):
             vals = [_fmt(p[key]) for p in ps]
-            return vals[0] if len(ps) == 1 else "(" + ", ".join(vals) + ")"
+            if len(set(vals)) == 1 and (len(ps) == 1 or key == "std"):
+                return vals[0]   # one std for all three components reads better
+            return "(" + ", ".join(vals) + ")"
         if not ps[0]["learnable"]:
             lines.append(f"{group} = {comp('default')} (fixed)")
         elif ps[0]["type"] in ("real", "integer"):

@@ -87,3 +87,18 @@ def test_roundtrip_domain():
 def test_roundtrip_task(name):
     model = parse_task((ROOT / "tasks" / f"{name}.goal").read_text())
     assert parse_task(format_task(model)) == model
+
+
+def test_language_reference_example_compiles(tmp_path):
+    """The full example in docs/language.md compiles to the tree the text says."""
+    import re
+    from bebop_dsl.compiler import compile_files
+    text = (ROOT / "docs" / "language.md").read_text()
+    example = text[text.index("## A complete example"):]
+    blocks = re.findall(r"```\n(.*?)```", example, re.S)
+    (tmp_path / "pick.bdl").write_text(blocks[0])
+    (tmp_path / "pick.goal").write_text(blocks[1])
+    doc = compile_files(str(tmp_path / "pick.bdl"), str(tmp_path / "pick.goal"))
+    seq = doc["root"]["children"][1]
+    assert [c["label"] for c in seq["children"]] == ["grasp can", "reach none", "open"]
+    assert sum(p["learnable"] for p in doc["parameters"]) == 7
