@@ -58,6 +58,19 @@ def test_internal_error_exit_1(monkeypatch):
     assert "Traceback" not in result.output
 
 
+def test_debug_prints_traceback(monkeypatch):
+    import bebop_dsl.compiler as compiler
+
+    def boom(*a):
+        raise RuntimeError("kaput")
+    monkeypatch.setattr(compiler, "compile_to_text", boom)
+    result = CliRunner(mix_stderr=False).invoke(cli, ["--debug", "compile", DOMAIN, "tasks/lift.goal"]) \
+        if "mix_stderr" in CliRunner.__init__.__code__.co_varnames else \
+        CliRunner().invoke(cli, ["--debug", "compile", DOMAIN, "tasks/lift.goal"])
+    assert result.exit_code == 1
+    assert "Traceback" in result.stderr and "RuntimeError: kaput" in result.stderr
+
+
 def test_show_formats(tmp_path):
     tree = tmp_path / "door.json"
     run("compile", DOMAIN, "tasks/door.goal", "-o", str(tree))

@@ -14,6 +14,7 @@ def leaf(node):
     """(type, name/primitive, key args) of a leaf, for structural comparison."""
     if node["type"] == "condition":
         return ("condition", node["name"], node["args"])
+    assert node["name"] == node["primitive"]   # the robosuite domain names actions after primitives
     return ("action", node["primitive"], node["args"].get("o"), node["args"].get("rel"))
 
 
