@@ -152,3 +152,34 @@ def test_env_needs_horizon_and_origin():
     text = "task t\nenv E { control_freq: 10 }\nobject a = a graspable\ngoal grasped(a)\n"
     messages = [d.message for d in errors_of(text)]
     assert messages == ["env `E` needs `horizon`", "env `E` needs `origin`"]
+
+
+def test_unknown_primitive_in_affordance():
+    diags = errors_of(task("goal grasped(a)\naffordance fly at pos(a) within 0.1"))
+    assert where(diags[0]) == (6, 12) and diags[0].message.startswith("unknown primitive `fly`")
+
+
+def test_override_of_unknown_parameter():
+    diags = errors_of(task("goal grasped(a)\noverride reach.speed in 0 .. 1"))
+    assert where(diags[0]) == (6, 10) and diags[0].message == "`reach` has no parameter `speed`"
+
+
+def test_alias_must_name_an_action():
+    d = SMALL_DOMAIN + "alias hold(o: object graspable) = nothing(o)\n    post grasped(o)\n"
+    diags = domain_errors(d)
+    assert diags[0].message.startswith("unknown action `nothing`")
+
+
+def test_missing_primitive_input():
+    d = SMALL_DOMAIN.replace("run move(frame = rel, offset = offset)", "run move(frame = rel)")
+    assert domain_errors(d)[0].message == "`move` needs input offset"
+
+
+def test_input_type_mismatch():
+    d = SMALL_DOMAIN.replace("run move(frame = rel, offset = offset)", "run move(frame = rel, offset = 1)")
+    assert domain_errors(d)[0].message == "type mismatch: input `offset` of `move` is a vec3, got an integer"
+
+
+def test_task_for_other_domain():
+    text = task("goal grasped(a)").replace("task t\n", "task t\ndomain robosuite\n")
+    assert errors_of(text)[0].message == "task is written for domain `robosuite`, but the domain file is `small`"
