@@ -7,7 +7,7 @@ them into a :class:`~bebop_dsl.errors.BebopError` that says in words what was ex
 from __future__ import annotations
 
 import hashlib
-import tempfile
+import os
 from functools import lru_cache
 from pathlib import Path
 
@@ -32,16 +32,23 @@ _TERMINAL_WORDS = {
 }
 
 
-def _cache_file(kind: str) -> str:
+def _cache_file(kind: str) -> str | bool:
     """Where Lark caches the built LALR tables (building them takes most of startup).
 
-    The name hashes every grammar file, so editing common.lark invalidates the cache
-    (Lark's own key covers only the top grammar's text).
+    The cache lives in the user's own cache directory, not a shared temp dir, because Lark
+    stores it as a pickle. The name hashes every grammar file, so editing common.lark
+    invalidates it (Lark's own key covers only the top grammar's text). Without a usable
+    directory the tables are simply rebuilt.
     """
     digest = hashlib.sha256(lark.__version__.encode())
     for grammar in sorted(GRAMMAR_DIR.glob("*.lark")):
         digest.update(grammar.read_bytes())
-    return str(Path(tempfile.gettempdir()) / f"bebop-{kind}-{digest.hexdigest()[:16]}.lark-cache")
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "bebop"
+    try:
+        base.mkdir(parents=True, exist_ok=True, mode=0o700)
+    except OSError:
+        return False
+    return str(base / f"{kind}-{digest.hexdigest()[:16]}.lark-cache")
 
 
 @lru_cache(maxsize=None)
