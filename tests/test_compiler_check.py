@@ -183,3 +183,9 @@ def test_input_type_mismatch():
 def test_task_for_other_domain():
     text = task("goal grasped(a)").replace("task t\n", "task t\ndomain robosuite\n")
     assert errors_of(text)[0].message == "task is written for domain `robosuite`, but the domain file is `small`"
+
+
+def test_fixed_override_outside_bounds():
+    diags = errors_of(task("goal grasped(a)\noverride reach.offset = (0, 0, 0.5)"))
+    assert where(diags[0]) == (6, 25)
+    assert diags[0].message == "fixed value of `reach.offset.z` is 0.5, outside its bounds 0 .. 0.1"

@@ -129,3 +129,19 @@ def test_depth_cap(monkeypatch):
     monkeypatch.setattr(plan_module, "MAX_DEPTH", 2)
     diags = errors_of(task("goal at(a, none, (0, 0, 0.1))"))
     assert "deeper than 2 levels" in diags[0].message
+
+
+def test_tick_cap(monkeypatch):
+    import sys
+    plan_module = sys.modules["bebop_dsl.compiler.plan"]
+    monkeypatch.setattr(plan_module, "MAX_TICKS", 1)
+    diags = errors_of(task("goal at(a, none, (0, 0, 0.1))"))
+    assert diags[0].message == "the planner gave up after 1 ticks without a tree that reaches the goals"
+
+
+def test_override_fixes_a_parameter():
+    doc = compile_small(task("goal at(a, none, (0, 0, 0.1))\noverride reach.offset = (0, 0, 0.05)"))
+    offsets = [p for p in doc["parameters"] if p["group"] == "reach[0].offset"]
+    assert [(p["name"], p["default"], p["learnable"]) for p in offsets] == [
+        ("reach[0].offset.x", 0.0, False), ("reach[0].offset.y", 0.0, False), ("reach[0].offset.z", 0.05, False)]
+    assert all("low" not in p for p in offsets)

@@ -254,7 +254,7 @@ class Checker:
         if p.std is not None and p.kind == "categorical":
             self.report(_pos_of(p.std), "a categorical parameter has no std")
 
-    def check_range(self, name, kind, low, high, default, std) -> None:
+    def check_range(self, name, kind, low, high, default, std, what: str = "default") -> None:
         """Bounds of a real/int/vec3 parameter: types, low <= high, default and std."""
         want = "vec3" if kind == "vec3" else "float"
         lo, hi = literal_value(low), literal_value(high)
@@ -269,11 +269,11 @@ class Checker:
         if default is not None:
             d = literal_value(default)
             if d is None or (want == "vec3") != isinstance(d, tuple):
-                self.report(_pos_of(default), f"default of `{name}` must be a {'vec3 literal' if want == 'vec3' else 'number'}")
+                self.report(_pos_of(default), f"{what} of `{name}` must be a {'vec3 literal' if want == 'vec3' else 'number'}")
             else:
                 for axis, (a, b), v in _components3(lo, hi, d):
                     if not a <= v <= b:
-                        self.report(_pos_of(default), f"default of `{name}{axis}` is {v:g}, outside its bounds {a:g} .. {b:g}")
+                        self.report(_pos_of(default), f"{what} of `{name}{axis}` is {v:g}, outside its bounds {a:g} .. {b:g}")
                         break
         if std is not None:
             s = literal_value(std)
@@ -670,6 +670,10 @@ def check_task(task: m.Task, source: str, domain: m.Domain) -> None:
         if not p.learnable or p.kind not in ("real", "int", "vec3"):
             c.report(ov.pos, f"`{ov.behavior}.{ov.param}` is not a learnable range; only real, int and "
                              "vec3 parameters can be overridden")
+            continue
+        if ov.fixed is not None:
+            # a fixed value must lie in the declared range, like a default
+            c.check_range(f"{ov.behavior}.{ov.param}", p.kind, p.low, p.high, ov.fixed, None, "fixed value")
             continue
         c.check_range(f"{ov.behavior}.{ov.param}", p.kind, ov.low, ov.high, ov.default, ov.std)
     c.raise_if_any()

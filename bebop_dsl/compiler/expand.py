@@ -148,7 +148,13 @@ class Expander:
 
 
 def apply_override(p: m.ParamDecl, ov: m.OverrideDecl) -> m.ParamDecl:
-    """New bounds (and default/std when given); a default left outside is clipped into them."""
+    """New bounds (and default/std when given); a default left outside is clipped into them.
+
+    ``override b.p = value`` instead turns the parameter into a fixed one.
+    """
+    if ov.fixed is not None:
+        kind = {"real": "float", "int": "int", "vec3": "vec3"}[p.kind]
+        return m.ParamDecl(p.name, kind, False, default=ov.fixed, pos=p.pos)
     default = ov.default if ov.default is not None else p.default
     if ov.default is None and p.default is not None:
         lo, hi, d = literal_value(ov.low), literal_value(ov.high), literal_value(p.default)

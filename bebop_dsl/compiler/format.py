@@ -156,6 +156,9 @@ def format_task(t: m.Task) -> str:
     if t.overrides:
         out.append("")
     for ov in t.overrides:
+        if ov.fixed is not None:
+            out.append(f"override {ov.behavior}.{ov.param} = {expr(ov.fixed)}")
+            continue
         text = f"override {ov.behavior}.{ov.param} in {expr(ov.low)} .. {expr(ov.high)}"
         if ov.default is not None:
             text += f" default {expr(ov.default)}"

@@ -340,15 +340,16 @@ class AffordanceDecl:
 
 @dataclass(frozen=True)
 class OverrideDecl:
-    """``override behavior.param in lo .. hi [default d] [std s]``."""
+    """``override behavior.param in lo .. hi [default d] [std s]``, or ``= value`` (``fixed``)."""
 
     behavior: str
     param: str
-    low: Expr
-    high: Expr
+    low: Expr | None
+    high: Expr | None
     default: Expr | None = None
     std: Expr | None = None
     pos: Pos = _pos()
+    fixed: Expr | None = None
 
 
 @dataclass(frozen=True)

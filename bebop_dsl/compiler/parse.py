@@ -360,6 +360,9 @@ class _Builder(Transformer):
                 std = extra[1]
         return m.OverrideDecl(str(c[0]), str(c[1]), c[2], c[3], default, std, _pos_of(c[0]))
 
+    def r_override_fixed(self, c, pos):
+        return m.OverrideDecl(str(c[0]), str(c[1]), None, None, pos=_pos_of(c[0]), fixed=c[2])
+
 
 class _GrammarMisuse(Exception):
     """A construct the grammar accepts but the language does not (raised while building)."""
