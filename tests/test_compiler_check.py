@@ -1,5 +1,4 @@
 """One test per kind of user error: message and line:col."""
-import pytest
 
 from bebop_dsl.compiler import Sources, load
 from bebop_dsl.errors import BebopError

@@ -1,6 +1,5 @@
 """The shipped tasks compile to the paper's reference trees (DESIGN.md §3)."""
 import json
-from pathlib import Path
 
 import pytest
 

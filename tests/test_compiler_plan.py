@@ -1,5 +1,4 @@
 """Planner, trimming and expansion on small test domains."""
-import pytest
 
 from bebop_dsl.compiler import Sources, load
 from bebop_dsl.compiler.plan import plan

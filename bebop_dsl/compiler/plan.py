@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 from bebop_dsl.errors import BebopError, Diagnostic
 from bebop_dsl.compiler import model as m
-from bebop_dsl.compiler.ground import (NONE_FRAME, Fact, GroundBehavior, fmt_value, make_fact, normalize)
+from bebop_dsl.compiler.ground import NONE_FRAME, Fact, GroundBehavior, make_fact, normalize
 from bebop_dsl.compiler.check import literal_value, bind_term_args
 
 MAX_TICKS = 100
@@ -77,19 +77,19 @@ class Planner:
 
     # ------------------------------------------------------------ symbolic state
     def excludes(self, new: Fact, old: Fact) -> bool:
-        """Can ``old`` no longer hold once ``new`` holds?"""
+        """Can ``old`` no longer hold once ``new`` holds?
+
+        Same condition: they differ in an ``exclusive`` argument and agree on the others.
+        Different conditions: either declares ``conflicts`` with the other.
+        """
         if new == old:
             return False
         if new.name == old.name:
-            excl = new.cond.exclusive
-            if not excl:
-                return False
-            names = [a.name for a in new.cond.args]
-            same_rest = all(nv == ov for n, nv, ov in zip(names, new.values, old.values) if n not in excl)
-            return same_rest
-        conflicts = {t.name for t in new.cond.conflicts} | set()
-        back = {t.name for t in old.cond.conflicts}
-        return old.name in conflicts or new.name in back
+            exclusive = new.cond.exclusive
+            return bool(exclusive) and all(
+                nv == ov for a, nv, ov in zip(new.cond.args, new.values, old.values) if a.name not in exclusive)
+        return (old.name in {t.name for t in new.cond.conflicts}
+                or new.name in {t.name for t in old.cond.conflicts})
 
     def apply(self, behavior: GroundBehavior, state: dict) -> set:
         removed = set()
