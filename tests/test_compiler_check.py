@@ -188,3 +188,10 @@ def test_fixed_override_outside_bounds():
     diags = errors_of(task("goal grasped(a)\noverride reach.offset = (0, 0, 0.5)"))
     assert where(diags[0]) == (6, 25)
     assert diags[0].message == "fixed value of `reach.offset.z` is 0.5, outside its bounds 0 .. 0.1"
+
+
+def test_horizon_must_be_a_positive_integer():
+    text = "task t\nenv E { horizon: 1.5, origin: (0, 0, 0) }\nobject a = a graspable\ngoal grasped(a)\n"
+    diags = errors_of(text)
+    assert [(d.line, d.col, d.message) for d in diags] == [
+        (2, 18, "env `horizon` must be a positive whole number of atomic steps")]

@@ -5,10 +5,10 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from bebop_dsl.compiler import Sources, compile_texts
 from bebop_dsl.errors import BebopError
-from conftest import ROOT
+from conftest import ROOT, TASKS as ALL_TASKS
 
 DOMAIN = (ROOT / "domains" / "robosuite.bdl").read_text()
-TASKS = {name: (ROOT / "tasks" / f"{name}.goal").read_text() for name in ("lift", "door", "cleanup", "peg")}
+TASKS = {name: (ROOT / "tasks" / f"{name}.goal").read_text() for name in ALL_TASKS}
 TOKENS = ["(", ")", ",", "..", "=", "{", "}", "-", "goal", "action", "none", "0", "1e9", "-0.2",
           "grasped(cube)", "at", "learn", "repeat 0 {", "sequence", "\"", "#", "\n", "with", "x"]
 

@@ -700,6 +700,11 @@ def check_env(c: Checker, env: m.EnvDecl) -> None:
     for required in ("horizon", "origin"):
         if required not in seen:
             c.report(env.pos, f"env `{env.name}` needs `{required}`")
+    horizon = next((e for e in env.entries if e.key == "horizon"), None)
+    if horizon is not None:
+        h = literal_value(horizon.value)
+        if isinstance(h, bool) or not isinstance(h, int) or h < 1 or horizon.high is not None:
+            c.report(_pos_of(horizon.value), "env `horizon` must be a positive whole number of atomic steps")
     origin = next((e for e in env.entries if e.key == "origin"), None)
     if origin is not None and not isinstance(literal_value(origin.value), tuple):
         c.report(origin.pos, "env `origin` must be a vec3 (world position of the frame `none`)")
