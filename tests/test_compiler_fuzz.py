@@ -5,6 +5,7 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 
 from bebop_dsl.compiler import Sources, compile_texts
 from bebop_dsl.errors import BebopError
+from bebop_dsl.treefile import validate_tree
 from conftest import ROOT, TASKS as ALL_TASKS
 
 DOMAIN = (ROOT / "domains" / "robosuite.bdl").read_text()
@@ -36,10 +37,13 @@ def mutate(text: str, data) -> str:
 
 
 def compiles_or_user_error(domain: str, task: str) -> None:
+    """Either a user error, or a tree the runtime's loader accepts."""
     try:
-        compile_texts(Sources("d.bdl", domain, "t.goal", task))
+        doc = compile_texts(Sources("d.bdl", domain, "t.goal", task))
     except BebopError as err:
         assert err.diagnostics and err.render()
+        return
+    validate_tree(doc)
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
