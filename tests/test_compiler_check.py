@@ -1,8 +1,11 @@
 """One test per kind of user error: message and line:col."""
+import pytest
 
 from bebop_dsl.compiler import Sources, load
 from bebop_dsl.errors import BebopError
 from compiler_helpers import SMALL_DOMAIN, errors_of, task
+
+pytestmark = pytest.mark.usefixtures("in_repo_root")
 
 
 def domain_errors(text):

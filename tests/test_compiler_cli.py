@@ -1,4 +1,5 @@
 """Exit codes, messages and the schema check, through click's CliRunner and a subprocess."""
+import pytest
 import json
 import subprocess
 import sys
@@ -6,7 +7,9 @@ import sys
 from click.testing import CliRunner
 
 from bebop_dsl.cli import cli
-from conftest import ROOT
+from compiler_helpers import ROOT
+
+pytestmark = pytest.mark.usefixtures("in_repo_root")
 
 DOMAIN = "domains/robosuite.bdl"
 

@@ -1,4 +1,5 @@
 """Property test: any mutation of a valid file gives a tree or a BebopError, nothing else."""
+import pytest
 import re
 
 from hypothesis import HealthCheck, given, settings, strategies as st
@@ -6,7 +7,9 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 from bebop_dsl.compiler import Sources, compile_texts
 from bebop_dsl.errors import BebopError
 from bebop_dsl.treefile import validate_tree
-from conftest import ROOT, TASKS as ALL_TASKS
+from compiler_helpers import ROOT, TASKS as ALL_TASKS
+
+pytestmark = pytest.mark.usefixtures("in_repo_root")
 
 DOMAIN = (ROOT / "domains" / "robosuite.bdl").read_text()
 TASKS = {name: (ROOT / "tasks" / f"{name}.goal").read_text() for name in ALL_TASKS}

@@ -6,7 +6,9 @@ import pytest
 from bebop_dsl.compiler import compile_files, compile_to_text
 from bebop_dsl.treefile import validate_tree
 
-from conftest import ROOT, TASKS
+from compiler_helpers import ROOT, TASKS
+
+pytestmark = pytest.mark.usefixtures("in_repo_root")
 
 
 def leaf(node):

@@ -5,7 +5,9 @@ from bebop_dsl.compiler import model as m
 from bebop_dsl.compiler.format import format_domain, format_task
 from bebop_dsl.compiler.parse import parse_domain, parse_task
 from bebop_dsl.errors import BebopError
-from conftest import ROOT, TASKS
+from compiler_helpers import ROOT, TASKS
+
+pytestmark = pytest.mark.usefixtures("in_repo_root")
 
 
 def check_expr(text):
