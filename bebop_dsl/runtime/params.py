@@ -1,0 +1,207 @@
+"""Parameter values of a compiled tree: defaults, params files, `--set` assignments.
+
+Every parameter in tree.json has a scalar name (`grasp[0].offset.x`) and a group
+(`grasp[0].offset`). Users may address either: a group takes a vec3 `(x, y, z)`.
+Values are checked against the declared type and bounds; a mistake is a BebopError
+pointing at the file (or the `--set` text) and column where it happened.
+"""
+from __future__ import annotations
+
+import json
+import math
+import re
+from pathlib import Path
+from typing import Any, Iterable, Mapping
+
+import numpy as np
+
+from bebop_dsl.errors import BebopError, Diagnostic
+
+
+class ParameterValues:
+    """The current value of every parameter of one tree (learnable and fixed)."""
+
+    def __init__(self, specs: Iterable[Mapping[str, Any]]):
+        self.specs: dict[str, Mapping[str, Any]] = {}
+        self.groups: dict[str, list[str]] = {}
+        for spec in specs:
+            self.specs[spec["name"]] = spec
+            self.groups.setdefault(spec.get("group", spec["name"]), []).append(spec["name"])
+        self.values: dict[str, Any] = {n: s["default"] for n, s in self.specs.items()}
+
+    def copy(self) -> "ParameterValues":
+        other = ParameterValues(self.specs.values())
+        other.values = dict(self.values)
+        return other
+
+    def __getitem__(self, name: str):
+        """A scalar by name, or a vec3 (numpy array) by group name."""
+        if name in self.values:
+            return self.values[name]
+        members = self.groups.get(name)
+        if members is None:
+            raise KeyError(name)
+        if len(members) == 1:
+            return self.values[members[0]]
+        return np.array([float(self.values[m]) for m in members], dtype=float)
+
+    def learnable(self) -> dict[str, Any]:
+        return {n: v for n, v in self.values.items() if self.specs[n].get("learnable", True)}
+
+    def problem(self, name: str, value: Any) -> str | None:
+        """Why `value` is not acceptable for scalar parameter `name` (None when it is)."""
+        spec = self.specs[name]
+        kind = spec["type"]
+        if kind == "categorical":
+            if value not in spec["choices"]:
+                return f"{name} must be one of {', '.join(map(str, spec['choices']))}, not {value!r}"
+            return None
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            return f"{name} takes a number, not {value!r}"
+        if kind == "integer" and value != int(value):
+            return f"{name} takes an integer, not {value!r}"
+        if kind == "ordinal":
+            if value not in spec["values"]:
+                return f"{name} must be one of {', '.join(map(repr, spec['values']))}, not {value!r}"
+            return None
+        low, high = spec.get("low"), spec.get("high")
+        if low is not None and high is not None and not (low <= value <= high):
+            return f"{name} = {value!r} is outside its bounds {low!r} .. {high!r}"
+        return None
+
+    def assign(self, name: str, value: Any) -> list[str]:
+        """Set a scalar or a group; returns the problems found (nothing is set if any)."""
+        if name in self.specs:
+            targets = [(name, value)]
+        elif name in self.groups:
+            members = self.groups[name]
+            if not isinstance(value, (list, tuple)) or len(value) != len(members):
+                return [f"{name} takes {len(members)} values ({', '.join(members)}), not {value!r}"]
+            targets = list(zip(members, value))
+        else:
+            return [f"unknown parameter {name!r}{_suggest(name, list(self.specs) + list(self.groups))}"]
+        problems = [p for n, v in targets if (p := self.problem(n, v))]
+        if not problems:
+            for n, v in targets:
+                spec = self.specs[n]
+                self.values[n] = int(v) if spec["type"] == "integer" else v
+        return problems
+
+
+def _suggest(name: str, known: list[str]) -> str:
+    import difflib
+
+    close = difflib.get_close_matches(name, known, n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+# --- params files -----------------------------------------------------------------------
+
+def load_params_file(path: str | Path, values: ParameterValues) -> None:
+    """Apply a JSON params file: {"name": value, ...}; a tuned.json/best.json may wrap it
+    as {"parameters": {...}} or {"params": {...}}."""
+    path = str(path)
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as exc:
+        raise BebopError([Diagnostic(path, None, None, f"cannot read params file: {exc.strerror}")]) from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise BebopError([Diagnostic(path, exc.lineno, exc.colno, f"invalid JSON: {exc.msg}")]) from None
+    if isinstance(data, dict) and "params" in data and isinstance(data["params"], dict):
+        data = data["params"]
+    if not isinstance(data, dict):
+        raise BebopError([Diagnostic(path, 1, 1, "a params file is a JSON object {\"name\": value, ...}")])
+    diagnostics = []
+    for name, value in data.items():
+        for problem in values.assign(name, value):
+            line, col = _locate_key(text, name)
+            diagnostics.append(Diagnostic(path, line, col, problem))
+    if diagnostics:
+        raise BebopError(diagnostics)
+
+
+def _locate_key(text: str, key: str) -> tuple[int, int]:
+    index = text.find(json.dumps(key))
+    if index < 0:
+        return 1, 1
+    line = text.count("\n", 0, index) + 1
+    col = index - (text.rfind("\n", 0, index) + 1) + 1
+    return line, col
+
+
+# --- --set NAME=VALUE ------------------------------------------------------------------
+
+_TOKEN = re.compile(r"\s*(?:(?P<num>[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)|(?P<word>[A-Za-z_][\w.\-]*)|(?P<punct>[(),\[\]]))")
+
+
+def parse_literal(text: str) -> tuple[Any, int | None]:
+    """Parse a `--set` value: a number, true/false, a bare word, or a tuple `(a, b, c)`.
+
+    Returns (value, None), or (None, column) of the first thing it could not read.
+    """
+    pos, items, depth, in_tuple = 0, [], 0, False
+    tokens = []
+    while pos < len(text):
+        m = _TOKEN.match(text, pos)
+        if not m or m.end() == pos:
+            if text[pos:].strip() == "":
+                break
+            return None, pos + 1 + (len(text[pos:]) - len(text[pos:].lstrip()))
+        tokens.append((m, m.start() + (len(m.group(0)) - len(m.group(0).lstrip()))))
+        pos = m.end()
+    if not tokens:
+        return None, 1
+
+    def scalar(m):
+        if m.group("num") is not None:
+            s = m.group("num")
+            return float(s) if any(c in s for c in ".eE") else int(s)
+        word = m.group("word")
+        return {"true": True, "false": False}.get(word, word)
+
+    first, col = tokens[0]
+    if first.group("punct") in ("(", "["):
+        close = ")" if first.group("punct") == "(" else "]"
+        expect_value = True
+        for m, c in tokens[1:]:
+            p = m.group("punct")
+            if expect_value and p is None:
+                items.append(scalar(m))
+                expect_value = False
+            elif not expect_value and p == ",":
+                expect_value = True
+            elif p == close and (not expect_value or not items):
+                in_tuple = True
+                if (m, c) != tokens[-1]:
+                    return None, tokens[tokens.index((m, c)) + 1][1] + 1
+                break
+            else:
+                return None, c + 1
+        if not in_tuple:
+            return None, len(text) + 1
+        return tuple(items), None
+    if len(tokens) != 1 or first.group("punct") is not None:
+        return None, (tokens[1][1] + 1) if len(tokens) > 1 else col + 1
+    return scalar(first), None
+
+
+def apply_assignments(assignments: Iterable[str], values: ParameterValues) -> None:
+    """Apply `--set NAME=VALUE` strings; all problems are reported together."""
+    diagnostics = []
+    for index, text in enumerate(assignments, start=1):
+        source = f"--set #{index} '{text}'"
+        name, sep, raw = text.partition("=")
+        if not sep:
+            diagnostics.append(Diagnostic(source, 1, 1, "expected NAME=VALUE, e.g. grasp[0].yaw=0.5"))
+            continue
+        value, bad_col = parse_literal(raw)
+        if bad_col is not None:
+            diagnostics.append(Diagnostic(source, 1, len(name) + 1 + bad_col,
+                                          "cannot read this value (a number, true/false, a word, or (x, y, z))"))
+            continue
+        for problem in values.assign(name.strip(), value):
+            diagnostics.append(Diagnostic(source, 1, 1, problem))
+    if diagnostics:
+        raise BebopError(diagnostics)

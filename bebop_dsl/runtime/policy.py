@@ -1,0 +1,243 @@
+"""A compiled tree bound to a backend: py_trees nodes, episodes and their accounting.
+
+`Policy(tree)` builds a `py_trees` tree from tree.json whose condition nodes evaluate their
+check expressions and whose action nodes run backend primitives. `Policy.run_episode(seed)`
+plays one episode with the accounting of the paper (DESIGN.md §5):
+
+- one primitive call per tick: an action that runs its primitive returns RUNNING, and the
+  next tick asks the backend whether the primitive's own end condition holds;
+- the horizon counts atomic (controller) steps, not ticks;
+- if the tree returns Success or Failure before the horizon, the last step's reward is
+  extrapolated over the remaining steps;
+- a tree that returns Failure gets -500 (training reward only);
+- every primitive call outside its affordance region costs 15·(1 − aff)·steps (training only);
+- success is the environment's own test at the end of the episode.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+import py_trees
+from py_trees.common import Status
+
+from bebop_dsl.runtime.backend import Backend, PrimitiveResult, make_backend
+from bebop_dsl.runtime.expr import Evaluator
+from bebop_dsl.runtime.params import ParameterValues
+
+FAILURE_PENALTY = 500.0
+AFFORDANCE_PENALTY = 15.0
+AFFORDANCE_TANH_SCALING = 10.0
+
+
+@dataclass
+class PrimitiveCall:
+    node: str
+    primitive: str
+    steps: int
+    affordance: float
+
+
+@dataclass
+class EpisodeResult:
+    """One episode. `reward` is the training reward (with penalties); `dense_reward` is the
+    environment's reward alone (with extrapolation), the figure validation reports."""
+
+    seed: int
+    status: str  # "success" | "failure" | "running" (the tree's final status)
+    steps: int
+    reward: float
+    dense_reward: float
+    affordance_penalty: float
+    success: bool
+    fault: str | None = None
+    failed_node: str | None = None
+    calls: list[PrimitiveCall] = field(default_factory=list)
+
+    def to_json(self) -> dict:
+        data = asdict(self)
+        data["calls"] = [[c.node, c.primitive, c.steps, round(c.affordance, 6)] for c in self.calls]
+        return data
+
+
+def affordance(regions: list[tuple[np.ndarray, np.ndarray]] | None, target: np.ndarray | None) -> float:
+    """MAPLE's dense affordance: 1 inside a region, else 1 − tanh(10·distance outside it).
+
+    `regions` None means the primitive is afforded everywhere; an empty list, nowhere.
+    """
+    if regions is None or target is None:
+        return 1.0
+    if not regions:
+        return 0.0
+    outside = min(float(np.sum(np.maximum(np.abs(center - target) - threshold, 0.0))) for center, threshold in regions)
+    return 1.0 if outside == 0.0 else 1.0 - math.tanh(AFFORDANCE_TANH_SCALING * outside)
+
+
+class _Episode:
+    """Mutable bookkeeping of the episode in progress, shared by all nodes of one policy."""
+
+    def __init__(self, horizon: int):
+        self.horizon = horizon
+        self.steps = 0
+        self.rewards: list[float] = []
+        self.calls: list[PrimitiveCall] = []
+        self.penalty = 0.0
+        self.fault: str | None = None
+        self.failed_node: str | None = None
+
+    @property
+    def remaining(self) -> int:
+        return self.horizon - self.steps
+
+
+class ConditionNode(py_trees.behaviour.Behaviour):
+    """Success when the check expression holds, else Failure."""
+
+    def __init__(self, spec: dict, policy: "Policy"):
+        super().__init__(name=spec["label"])
+        self.spec = spec
+        self.policy = policy
+
+    def update(self) -> Status:
+        return Status.SUCCESS if self.policy.evaluator.truth(self.spec["check"]) else Status.FAILURE
+
+
+class ActionNode(py_trees.behaviour.Behaviour):
+    """Runs a backend primitive, at most `max_calls` times, one call per tick.
+
+    Each tick first asks the backend whether the primitive's end condition already holds
+    (Success, without moving). Otherwise it runs the primitive once and returns RUNNING, or
+    Failure when its calls are used up or the simulation faulted.
+    """
+
+    def __init__(self, spec: dict, policy: "Policy"):
+        super().__init__(name=spec["label"])
+        self.spec = spec
+        self.policy = policy
+        self.calls = 0
+
+    def initialise(self) -> None:
+        self.calls = 0
+
+    def update(self) -> Status:
+        policy, episode = self.policy, self.policy.episode
+        primitive = self.spec["primitive"]
+        inputs = {k: policy.evaluator.value(v) for k, v in self.spec["inputs"].items()}
+        if policy.backend.primitive_done(primitive, inputs, self.calls):
+            return Status.SUCCESS
+        if self.calls >= self.spec.get("max_calls", 1) or episode.remaining <= 0:
+            episode.failed_node = self.spec["id"]
+            return Status.FAILURE
+        regions = policy.affordance_regions(primitive)
+        result: PrimitiveResult = policy.backend.run_primitive(primitive, inputs, episode.remaining)
+        self.calls += 1
+        aff = affordance(regions, result.target)
+        episode.steps += result.steps
+        episode.rewards.extend(float(r) for r in result.rewards)
+        episode.penalty += AFFORDANCE_PENALTY * (1.0 - aff) * result.steps
+        episode.calls.append(PrimitiveCall(self.spec["id"], primitive, result.steps, aff))
+        if result.fault:
+            episode.fault = result.fault
+            episode.failed_node = self.spec["id"]
+            return Status.FAILURE
+        return Status.RUNNING
+
+
+_COMPOSITES = {
+    "sequence": lambda name, children: py_trees.composites.Sequence(name, memory=False, children=children),
+    "sequence_memory": lambda name, children: py_trees.composites.Sequence(name, memory=True, children=children),
+    "fallback": lambda name, children: py_trees.composites.Selector(name, memory=False, children=children),
+}
+
+
+class Policy:
+    """A tree.json dict bound to a backend, ready to play episodes.
+
+    The backend is created once (making a robosuite env costs seconds) and reset per episode.
+    `values` holds the parameter values the nodes read; change them between episodes.
+    """
+
+    def __init__(self, tree: dict, backend: Backend | None = None, values: ParameterValues | None = None):
+        self.tree = tree
+        self.backend = backend or make_backend(tree["backend"], tree["env"], tree["objects"])
+        self.values = values or ParameterValues(tree["parameters"])
+        self.horizon = int(tree["env"]["horizon"])
+        self.use_affordances = True  # False: the affordance penalty is left out of `reward`
+        self.evaluator = Evaluator(self.backend.observe, self._param)
+        self.episode = _Episode(self.horizon)
+        self.nodes: dict[str, py_trees.behaviour.Behaviour] = {}
+        self.root = self._build(tree["root"])
+
+    def _param(self, name: str):
+        return self.values[name]
+
+    def _build(self, spec: dict) -> py_trees.behaviour.Behaviour:
+        kind = spec["type"]
+        if kind == "condition":
+            node = ConditionNode(spec, self)
+        elif kind == "action":
+            node = ActionNode(spec, self)
+        else:
+            node = _COMPOSITES[kind](spec.get("label") or spec["name"], [self._build(c) for c in spec["children"]])
+        self.nodes[spec["id"]] = node
+        return node
+
+    def affordance_regions(self, primitive: str) -> list[tuple[np.ndarray, np.ndarray]] | None:
+        regions = self.tree.get("affordances", {}).get(primitive)
+        if regions is None:
+            return None
+        return [(np.asarray(self.evaluator.value(r["center"]), dtype=float),
+                 np.broadcast_to(np.asarray(r["threshold"], dtype=float), (3,))) for r in regions]
+
+    def run_episode(self, seed: int) -> EpisodeResult:
+        """Play one episode from `backend.reset(seed)` until the tree ends or the horizon."""
+        self.backend.reset(seed)
+        self.episode = episode = _Episode(self.horizon)
+        self.root.stop(Status.INVALID)  # forget statuses and running children of the last episode
+        status = Status.RUNNING
+        for _ in range(self.horizon + 1):  # every RUNNING tick uses at least one step
+            self.root.tick_once()
+            status = self.root.status
+            if status != Status.RUNNING or episode.remaining <= 0:
+                break
+        finished = status in (Status.SUCCESS, Status.FAILURE)
+        dense = float(sum(episode.rewards))
+        if finished and episode.rewards and episode.remaining > 0:
+            dense += episode.rewards[-1] * episode.remaining
+        failed = status == Status.FAILURE or episode.fault is not None
+        penalty = episode.penalty if self.use_affordances else 0.0
+        reward = dense - penalty - (FAILURE_PENALTY if failed else 0.0)
+        success = False if episode.fault else bool(self.backend.success())
+        return EpisodeResult(
+            seed=seed,
+            status="failure" if failed else ("success" if status == Status.SUCCESS else "running"),
+            steps=episode.steps,
+            reward=reward,
+            dense_reward=dense,
+            affordance_penalty=episode.penalty,
+            success=success,
+            fault=episode.fault,
+            failed_node=episode.failed_node,
+            calls=episode.calls,
+        )
+
+    def close(self) -> None:
+        self.backend.close()
+
+
+def summarize(results: list[EpisodeResult]) -> dict[str, Any]:
+    """Success rate, mean rewards and mean steps of a list of episodes."""
+    n = len(results)
+    if n == 0:
+        return {"episodes": 0}
+    return {
+        "episodes": n,
+        "success_rate": sum(r.success for r in results) / n,
+        "mean_reward": float(np.mean([r.reward for r in results])),
+        "mean_dense_reward": float(np.mean([r.dense_reward for r in results])),
+        "mean_steps": float(np.mean([r.steps for r in results])),
+        "total_steps": int(sum(r.steps for r in results)),
+        "faults": sum(r.fault is not None for r in results),
+    }

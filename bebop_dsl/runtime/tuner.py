@@ -1,0 +1,356 @@
+"""`bebop tune`: Bayesian optimization of a tree's parameters on real episodes.
+
+The loop (one iteration = one parameter set):
+
+    suggest → fill into the tree → training episodes (adaptive 3..20) → observe the mean
+    → if it is the best so far: validation on 20 held-out seeds → journal the record
+
+Everything the loop knows is in the journal (`journal.jsonl`), so `--resume` rebuilds the
+optimizer by replaying the finished evaluations and proposes exactly what an uninterrupted
+run would have. Outputs in the run folder:
+
+- `tree.json` (the input), `config.yaml` (the effective configuration), `journal.jsonl`;
+- `tuned.json`: the tree with the best parameters as its defaults (`bebop run tuned.json`);
+- `best.json`: the best parameters alone (`bebop run tree.json --params best.json`);
+- `curve.csv` / `curve.png`: cumulative training steps vs validation success and reward;
+- `summary.json`: steps to 95 % validation success, best validation, totals.
+"""
+from __future__ import annotations
+
+import copy
+import csv
+import hashlib
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from bebop_dsl.errors import BebopError, Diagnostic
+from bebop_dsl.runtime.config import TuneConfig, save_config
+from bebop_dsl.runtime.evaluation import EvaluationStrategy, evaluate_training, score
+from bebop_dsl.runtime.journal import Journal
+from bebop_dsl.runtime.params import ParameterValues
+from bebop_dsl.runtime.policy import EpisodeResult, Policy, summarize
+from bebop_dsl.runtime.subtrees import cascade
+
+SOLVED = 0.95
+
+
+def tree_digest(tree: dict) -> str:
+    return hashlib.sha256(json.dumps(tree, sort_keys=True).encode()).hexdigest()
+
+
+def tuned_tree(tree: dict, values: dict[str, Any]) -> dict:
+    """The tree with `values` as the defaults of its parameters."""
+    result = copy.deepcopy(tree)
+    for spec in result["parameters"]:
+        if spec["name"] in values:
+            spec["default"] = values[spec["name"]]
+    return result
+
+
+@dataclass
+class _Stage:
+    tree: dict
+    names: list[str]
+    optimizer: Any
+    best_value: float | None = None
+    best_params: dict[str, Any] | None = None
+    evaluations: int = 0
+    batch_start_best: float | None = None
+
+
+@dataclass
+class TuneState:
+    evaluations: int = 0
+    steps: int = 0
+    elapsed: float = 0.0
+    best_value: float | None = None
+    best_values: dict[str, Any] = field(default_factory=dict)  # full tree, all learnable params
+    best_validation: dict[str, Any] | None = None
+    steps_to_solved: int | None = None
+    curve: list[dict[str, Any]] = field(default_factory=list)
+
+
+def _make_optimizer(space, config: TuneConfig, stage: int, priors: dict[str, Any] | None):
+    from bebop_dsl.runtime.optimizer import Optimizer
+
+    return Optimizer(
+        space,
+        seed=config.seed + 1000 * stage,
+        search=config.search,
+        uncertainty=config.uncertainty,
+        n_initial=config.n_initial,
+        priors=priors,
+        prior_beta=config.prior_beta,
+    )
+
+
+class Tuner:
+    """Tunes one tree into one run folder. `run()` starts or resumes; it returns the summary."""
+
+    def __init__(
+        self,
+        tree: dict,
+        out_dir: str | Path,
+        config: TuneConfig,
+        *,
+        backend=None,
+        progress: Callable[[dict[str, Any]], None] | None = None,
+    ):
+        from bebop_dsl.runtime.space import SearchSpace
+
+        self.tree = tree
+        self.out = Path(out_dir)
+        self.config = config
+        self.progress = progress or (lambda record: None)
+        self.strategy = EvaluationStrategy.named(
+            config.evaluation,
+            train_seed=config.train_seed,
+            validation_seed=config.validation_seed,
+            validation_episodes=config.validation_episodes,
+        )
+        self.space = SearchSpace.from_tree(tree)
+        if not self.space.names:
+            raise BebopError([Diagnostic(str(self.out), None, None, "the tree has no learnable parameters: nothing to tune")])
+        self.journal = Journal(self.out / "journal.jsonl")
+        self.values = ParameterValues(tree["parameters"])
+        self.policy = Policy(tree, backend=backend, values=self.values)
+        self.policy.use_affordances = config.affordances
+        self.stage_trees = cascade(tree) if config.cascaded else [tree]
+        self._stage_policies: dict[int, Policy] = {}
+        self.stages: list[_Stage] = []
+        self.state = TuneState()
+
+    # --- stages ---------------------------------------------------------------------
+    def _open_stage(self, index: int) -> _Stage:
+        stage_tree = self.stage_trees[index]
+        names = [p["name"] for p in stage_tree["parameters"] if p.get("learnable", True)]
+        priors = None
+        if index > 0 and self.stages[-1].best_params:
+            priors = {n: v for n, v in self._full_values(self.stages[-1].best_params).items() if n in names}
+        stage = _Stage(stage_tree, names, _make_optimizer(self.space.subspace(names), self.config, index, priors))
+        self.stages.append(stage)
+        return stage
+
+    def _policy_for(self, index: int) -> Policy:
+        if index == len(self.stage_trees) - 1:
+            return self.policy
+        if index not in self._stage_policies:
+            policy = Policy(self.stage_trees[index], backend=self.policy.backend, values=self.values)
+            policy.use_affordances = self.config.affordances
+            self._stage_policies[index] = policy
+        return self._stage_policies[index]
+
+    def _full_values(self, stage_params: dict[str, Any]) -> dict[str, Any]:
+        """All learnable values: defaults, then the best of earlier stages, then these."""
+        values = self.space.defaults()
+        for stage in self.stages[:-1]:
+            values.update(stage.best_params or {})
+        values.update(stage_params)
+        return values
+
+    def _after_evaluation(self, stage: _Stage, params: dict[str, Any], value: float) -> None:
+        """Update stage bookkeeping; in cascaded mode maybe move to the next stage.
+
+        Called identically while running and while replaying the journal, which is what
+        makes resume exact."""
+        stage.evaluations += 1
+        if stage.best_value is None or value > stage.best_value:
+            stage.best_value, stage.best_params = value, dict(params)
+        index = len(self.stages) - 1
+        last = index == len(self.stage_trees) - 1
+        if self.config.cascaded and not last and stage.evaluations % self.config.cascade_batch == 0:
+            improved = stage.batch_start_best is None or (stage.best_value or -math.inf) > stage.batch_start_best
+            if improved:
+                stage.batch_start_best = stage.best_value
+            else:
+                self._open_stage(index + 1)
+
+    # --- the loop -------------------------------------------------------------------
+    def _setup(self, resume: bool) -> None:
+        self.out.mkdir(parents=True, exist_ok=True)
+        digest = tree_digest(self.tree)
+        if self.journal.exists() and not resume:
+            raise BebopError([Diagnostic(str(self.out), None, None,
+                                         "this run folder already has a journal: continue it with --resume, or choose another --out")])
+        records = self.journal.records() if resume else []
+        if resume and not records:
+            raise BebopError([Diagnostic(str(self.journal.path), None, None, "nothing to resume: no journal in this run folder")])
+        if records:
+            header = records[0]
+            if header.get("kind") != "header":
+                raise BebopError([Diagnostic(str(self.journal.path), 1, 1, "not a bebop journal (no header record)")])
+            if header["tree_sha256"] != digest:
+                raise BebopError([Diagnostic(str(self.journal.path), 1, 1, "this run was started with a different tree; resume it with the run folder's tree.json")])
+            if header["config"] != self.config.to_dict():
+                saved = {k: v for k, v in header["config"].items() if self.config.to_dict().get(k) != v}
+                raise BebopError([Diagnostic(str(self.journal.path), 1, 1,
+                                             f"the configuration differs from the run's ({', '.join(sorted(saved))}); resume with the saved config.yaml")])
+        else:
+            (self.out / "tree.json").write_text(json.dumps(self.tree, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+            save_config(self.config, self.out / "config.yaml")
+            self.journal.append({"kind": "header", "format": "bebop-journal", "version": 1,
+                                 "tree_sha256": digest, "config": self.config.to_dict(),
+                                 "parameters": self.space.names})
+        self._open_stage(0)
+        for record in records[1:]:
+            self._replay(record)
+
+    def _replay(self, record: dict[str, Any]) -> None:
+        stage = self.stages[-1]
+        if record["stage"] != len(self.stages) - 1:
+            raise BebopError([Diagnostic(str(self.journal.path), None, None, "the journal's stages do not follow the configuration; it cannot be resumed")])
+        stage.optimizer.suggest_replayed(record["params"], record["value"])
+        self._record_outcome(stage, record)
+
+    def _record_outcome(self, stage: _Stage, record: dict[str, Any]) -> None:
+        s = self.state
+        s.evaluations += 1
+        s.steps = record["cum_steps"]
+        s.elapsed = record["elapsed"]
+        final_stage = len(self.stages) == len(self.stage_trees)
+        if final_stage and (s.best_value is None or record["value"] > s.best_value):
+            s.best_value = record["value"]
+            s.best_values = self._full_values(record["params"])
+        if record.get("validation"):
+            s.best_validation = record["validation"]
+            if s.steps_to_solved is None and record["validation"]["success_rate"] >= SOLVED:
+                s.steps_to_solved = s.steps
+        validation = s.best_validation or {}
+        s.curve.append({
+            "evaluation": s.evaluations, "stage": record["stage"], "cum_steps": s.steps,
+            "value": record["value"], "best_value": s.best_value,
+            "validation_success": validation.get("success_rate"),
+            "validation_reward": validation.get("mean_dense_reward"),
+            "elapsed": round(s.elapsed, 3),
+        })
+        self._after_evaluation(stage, record["params"], record["value"])
+
+    def _done(self) -> str | None:
+        c, s = self.config, self.state
+        if c.budget_steps is not None and s.steps >= c.budget_steps:
+            return f"step budget reached ({s.steps} ≥ {c.budget_steps})"
+        if c.budget_evals is not None and s.evaluations >= c.budget_evals:
+            return f"evaluation budget reached ({s.evaluations})"
+        if c.budget_seconds is not None and s.elapsed >= c.budget_seconds:
+            return f"time budget reached ({s.elapsed:.0f} s)"
+        if c.stop_success is not None and s.best_validation and s.best_validation["success_rate"] >= c.stop_success:
+            return f"validation success {s.best_validation['success_rate']:.0%} ≥ {c.stop_success:.0%}"
+        return None
+
+    def _play(self, policy: Policy, seeds: list[int]) -> list[EpisodeResult]:
+        return [policy.run_episode(seed) for seed in seeds]
+
+    def run(self, resume: bool = False) -> dict[str, Any]:
+        self._setup(resume)
+        started = time.monotonic() - self.state.elapsed
+        reason = self._done()
+        try:
+            while reason is None:
+                index = len(self.stages) - 1
+                stage = self.stages[-1]
+                policy = self._policy_for(index)
+                params = stage.optimizer.suggest()
+                for name, value in self._full_values(params).items():
+                    self.values.values[name] = value
+                episodes = evaluate_training(policy.run_episode, self.strategy, stage.best_value)
+                value = score(episodes)
+                stage.optimizer.observe(params, value)
+                validation = None
+                final_stage = index == len(self.stage_trees) - 1
+                if final_stage and (self.state.best_value is None or value > self.state.best_value):
+                    validation = summarize(self._play_validation(policy))
+                steps = sum(e.steps for e in episodes)
+                record = {
+                    "kind": "evaluation", "index": self.state.evaluations, "stage": index,
+                    "params": params, "value": value, "steps": steps,
+                    "cum_steps": self.state.steps + steps, "validation": validation,
+                    "episodes": [e.to_json() for e in episodes],
+                    "elapsed": time.monotonic() - started,
+                }
+                self.journal.append(record)
+                self._record_outcome(stage, record)
+                self._write_curve()
+                if validation is not None:
+                    self._write_best()
+                self.progress(dict(record, best_value=self.state.best_value, best_validation=self.state.best_validation))
+                reason = self._done()
+        finally:
+            self.write_outputs(reason or "interrupted")
+        return self.summary(reason)
+
+    def _play_validation(self, policy: Policy) -> list[EpisodeResult]:
+        return self._play(policy, self.strategy.validation_seeds())
+
+    # --- outputs --------------------------------------------------------------------
+    def summary(self, reason: str | None) -> dict[str, Any]:
+        s = self.state
+        return {
+            "stopped": reason,
+            "evaluations": s.evaluations,
+            "training_steps": s.steps,
+            "wall_seconds": round(s.elapsed, 3),
+            "best_training_reward": s.best_value,
+            "best_validation": s.best_validation,
+            "steps_to_95": s.steps_to_solved,
+            "solved": s.steps_to_solved is not None,
+            "best_params": s.best_values,
+        }
+
+    def _write_best(self) -> None:
+        if not self.state.best_values:
+            return
+        _write_json(self.out / "best.json", {"params": self.state.best_values})
+        _write_json(self.out / "tuned.json", tuned_tree(self.tree, self.state.best_values))
+
+    def _write_curve(self) -> None:
+        path = self.out / "curve.csv"
+        columns = ["evaluation", "stage", "cum_steps", "value", "best_value", "validation_success", "validation_reward", "elapsed"]
+        with open(path, "w", newline="", encoding="utf-8") as f:
+            writer = csv.DictWriter(f, fieldnames=columns)
+            writer.writeheader()
+            writer.writerows(self.state.curve)
+
+    def write_outputs(self, reason: str) -> None:
+        if not self.state.curve:
+            return
+        self._write_best()
+        self._write_curve()
+        _write_json(self.out / "summary.json", self.summary(reason))
+        plot_curve(self.state.curve, self.out / "curve.png", title=self.tree.get("task", ""))
+
+
+def _write_json(path: Path, data: Any) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n", encoding="utf-8")
+    tmp.replace(path)  # atomic: a crash never leaves half a file
+
+
+def plot_curve(curve: list[dict[str, Any]], path: Path, title: str = "") -> None:
+    """Validation success and reward of the best tree vs cumulative training steps."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    steps = [row["cum_steps"] for row in curve]
+    success = [row["validation_success"] if row["validation_success"] is not None else math.nan for row in curve]
+    reward = [row["validation_reward"] if row["validation_reward"] is not None else math.nan for row in curve]
+    fig, ax = plt.subplots(figsize=(6, 3.5), dpi=100)
+    ax.step(steps, success, where="post", color="tab:blue", label="validation success")
+    ax.set_xlabel("training steps")
+    ax.set_ylabel("validation success", color="tab:blue")
+    ax.set_ylim(-0.02, 1.02)
+    ax.axhline(SOLVED, color="tab:blue", linestyle=":", linewidth=0.8)
+    twin = ax.twinx()
+    twin.step(steps, reward, where="post", color="tab:orange", label="validation reward")
+    twin.set_ylabel("validation reward", color="tab:orange")
+    ax.set_title(f"bebop tune {title}".strip())
+    fig.tight_layout()
+    tmp = path.with_suffix(".tmp.png")
+    fig.savefig(tmp)
+    plt.close(fig)
+    tmp.replace(path)
