@@ -60,4 +60,8 @@ def make_backend(name: str, env: dict, objects: dict) -> Backend:
         from bebop_dsl.runtime.backends.robosuite import RobosuiteBackend
 
         return RobosuiteBackend(env, objects)
-    raise BackendConfigError(f"unknown backend {name!r} (known: robosuite)", "backend")
+    if name == "toy":
+        from bebop_dsl.runtime.backends.toy import ToyBackend
+
+        return ToyBackend(env, objects)
+    raise BackendConfigError(f"unknown backend {name!r} (known: robosuite, toy)", "backend")

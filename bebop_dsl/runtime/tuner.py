@@ -36,6 +36,8 @@ from bebop_dsl.runtime.policy import EpisodeResult, Policy, summarize
 from bebop_dsl.runtime.subtrees import cascade
 
 SOLVED = 0.95
+# Settings a resumed run may change: they decide when to stop, not what is proposed.
+RESUMABLE_CHANGES = {"budget_steps", "budget_evals", "budget_seconds", "stop_success", "workers"}
 
 
 def tree_digest(tree: dict) -> str:
@@ -185,16 +187,18 @@ class Tuner:
                 raise BebopError([Diagnostic(str(self.journal.path), 1, 1, "not a bebop journal (no header record)")])
             if header["tree_sha256"] != digest:
                 raise BebopError([Diagnostic(str(self.journal.path), 1, 1, "this run was started with a different tree; resume it with the run folder's tree.json")])
-            if header["config"] != self.config.to_dict():
-                saved = {k: v for k, v in header["config"].items() if self.config.to_dict().get(k) != v}
+            differs = sorted(k for k, v in header["config"].items()
+                             if k not in RESUMABLE_CHANGES and self.config.to_dict().get(k) != v)
+            if differs:
+                saved = differs
                 raise BebopError([Diagnostic(str(self.journal.path), 1, 1,
                                              f"the configuration differs from the run's ({', '.join(sorted(saved))}); resume with the saved config.yaml")])
         else:
             (self.out / "tree.json").write_text(json.dumps(self.tree, indent=2, sort_keys=True) + "\n", encoding="utf-8")
-            save_config(self.config, self.out / "config.yaml")
             self.journal.append({"kind": "header", "format": "bebop-journal", "version": 1,
                                  "tree_sha256": digest, "config": self.config.to_dict(),
                                  "parameters": self.space.names})
+        save_config(self.config, self.out / "config.yaml")
         self._open_stage(0)
         for record in records[1:]:
             self._replay(record)

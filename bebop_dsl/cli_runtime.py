@@ -1,0 +1,188 @@
+"""The `bebop run` and `bebop tune` commands (registered on the main group in cli.py)."""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import click
+
+from bebop_dsl.errors import BebopError, Diagnostic
+from bebop_dsl.runtime.backend import BackendConfigError
+
+
+def _load_tree(path: str) -> dict:
+    from bebop_dsl.treefile import load_tree
+
+    return load_tree(path)
+
+
+def _policy(tree: dict, tree_path: str):
+    from bebop_dsl.runtime.policy import Policy
+
+    try:
+        return Policy(tree)
+    except BackendConfigError as exc:
+        raise BebopError([Diagnostic(tree_path, None, None, f"{exc.key or 'env'}: {exc}")]) from None
+
+
+def _values(tree: dict, params_file: str | None, assignments: tuple[str, ...]):
+    from bebop_dsl.runtime.params import ParameterValues, apply_assignments, load_params_file
+
+    values = ParameterValues(tree["parameters"])
+    if params_file:
+        load_params_file(params_file, values)
+    apply_assignments(assignments, values)
+    return values
+
+
+@click.command("run")
+@click.argument("tree_path", metavar="TREE", type=click.Path(dir_okay=False))
+@click.option("--episodes", "-n", default=1, show_default=True, type=click.IntRange(min=1), help="Episodes to play.")
+@click.option("--seed", default=1337, show_default=True, type=int, help="Seed of the first episode; episode k uses seed+k.")
+@click.option("--params", "params_file", type=click.Path(dir_okay=False), help="JSON file of parameter values (e.g. a run's best.json).")
+@click.option("--set", "assignments", multiple=True, metavar="NAME=VALUE",
+              help="Set one parameter, e.g. --set 'grasp[0].offset=(0,0,0.01)' or --set grasp[0].yaw=0.5. Repeatable.")
+@click.option("--no-affordances", is_flag=True, help="Leave the affordance penalty out of the reward.")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object (episodes and summary) instead of text.")
+def run_command(tree_path, episodes, seed, params_file, assignments, no_affordances, as_json):
+    """Play TREE (a compiled tree.json or a tuned.json) on its backend.
+
+    Parameters take their defaults from the tree, then values from --params, then --set.
+    Each episode is a pure function of (tree, parameters, seed).
+
+    \b
+    Examples:
+      bebop run lift.json --episodes 20 --seed 1337
+      bebop run lift.json --set 'grasp[0].offset=(0,0,0.01)' --set 'reach[0].offset=(0,0,0.12)'
+      bebop run runs/lift-0/tuned.json --episodes 20
+    """
+    from bebop_dsl.runtime.policy import summarize
+
+    tree = _load_tree(tree_path)
+    values = _values(tree, params_file, assignments)
+    policy = _policy(tree, tree_path)
+    policy.values = values
+    policy.use_affordances = not no_affordances
+    results = []
+    try:
+        for k in range(episodes):
+            result = policy.run_episode(seed + k)
+            results.append(result)
+            if not as_json:
+                fault = f"  fault: {result.fault}" if result.fault else ""
+                click.echo(f"episode {k + 1:>3}  seed {result.seed:<6} tree {result.status:<8} steps {result.steps:>4}  "
+                           f"reward {result.reward:>9.2f}  success {'yes' if result.success else 'no'}{fault}")
+    finally:
+        policy.close()
+    summary = summarize(results)
+    if as_json:
+        click.echo(json.dumps({"episodes": [r.to_json() for r in results], "summary": summary}, indent=2))
+    else:
+        click.echo(f"success {summary['success_rate']:.0%} over {summary['episodes']} episodes   "
+                   f"mean reward {summary['mean_reward']:.2f}   mean steps {summary['mean_steps']:.1f}")
+
+
+def _progress(quiet: bool):
+    def show(record: dict) -> None:
+        if quiet:
+            return
+        validation = record.get("best_validation") or {}
+        val = f"{validation['success_rate']:.0%}" if validation else "-"
+        mark = "  new best, validated" if record.get("validation") else ""
+        best = record.get("best_value")
+        click.echo(
+            f"eval {record['index'] + 1:>4}  stage {record['stage']}  steps {record['cum_steps']:>8,}  "
+            f"reward {record['value']:>9.2f}  best {best if best is None else round(best, 2)!s:>9}  "
+            f"validation {val:>4}{mark}",
+            err=True,
+        )
+
+    return show
+
+
+@click.command("tune")
+@click.argument("tree_path", metavar="[TREE]", required=False, type=click.Path(dir_okay=False))
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), help="Run folder to create (default runs/<task>-<seed>).")
+@click.option("--resume", "resume_dir", type=click.Path(file_okay=False, exists=True),
+              help="Continue the run in this folder after a crash or Ctrl-C; no finished evaluation is lost or repeated.")
+@click.option("--config", "config_file", type=click.Path(dir_okay=False), help="YAML file of settings; flags override it.")
+@click.option("--budget-steps", type=click.IntRange(min=1), help="Stop after this many training atomic steps [100000].")
+@click.option("--budget-evals", type=click.IntRange(min=1), help="Stop after this many parameter sets.")
+@click.option("--budget-seconds", type=click.FloatRange(min=0), help="Stop after this much wall time.")
+@click.option("--stop-success", type=click.FloatRange(0, 1), help="Stop once validation success reaches this [1.0].")
+@click.option("--seed", type=int, help="Optimizer seed [0].")
+@click.option("--search", type=click.Choice(["bo", "random"]), help="Bayesian optimization or random search [bo].")
+@click.option("--uncertainty", type=click.Choice(["distance", "trees"]),
+              help="Surrogate uncertainty: across-tree variance plus the distance term, or trees alone [distance].")
+@click.option("--evaluation", help="Episodes per parameter set: adaptive (3..20), fixed-1, fixed-20 [adaptive].")
+@click.option("--cascaded", is_flag=True, default=None, help="Learn subtree by subtree, each seeding the next with priors.")
+@click.option("--no-affordances", is_flag=True, default=None, help="Train without the affordance penalty.")
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+@click.option("--quiet", "-q", is_flag=True, help="No per-evaluation progress lines.")
+def tune_command(tree_path, out_dir, resume_dir, config_file, budget_steps, budget_evals, budget_seconds, stop_success,
+                 seed, search, uncertainty, evaluation, cascaded, no_affordances, as_json, quiet):
+    """Tune the parameters of TREE with BeBOP's Bayesian optimization.
+
+    Every finished evaluation is in RUN/journal.jsonl before the next starts; the run folder
+    also gets tuned.json (runnable by `bebop run`), best.json, curve.csv, curve.png and
+    summary.json.
+
+    \b
+    Examples:
+      bebop tune lift.json --budget-steps 100000 --out runs/lift-0
+      bebop tune lift.json --cascaded --out runs/lift-c
+      bebop tune --resume runs/lift-0
+    """
+    from bebop_dsl.runtime.config import TuneConfig, load_config, validate
+    from bebop_dsl.runtime.tuner import Tuner
+    from bebop_dsl.runtime.evaluation import EvaluationStrategy
+
+    if resume_dir:
+        run = Path(resume_dir)
+        tree_path = tree_path or str(run / "tree.json")
+        base = load_config(run / "config.yaml") if (run / "config.yaml").exists() else TuneConfig()
+        out_dir = out_dir or resume_dir
+        if Path(out_dir).resolve() != run.resolve():
+            raise click.UsageError("--out and --resume name different folders")
+    else:
+        if not tree_path:
+            raise click.UsageError("give a TREE to tune, or --resume RUN_DIR")
+        base = load_config(config_file) if config_file else TuneConfig()
+    if evaluation is not None:
+        try:
+            EvaluationStrategy.named(evaluation)
+        except ValueError as exc:
+            raise click.BadParameter(str(exc), param_hint="--evaluation")
+    config = base.replace(
+        budget_steps=budget_steps, budget_evals=budget_evals, budget_seconds=budget_seconds, stop_success=stop_success,
+        seed=seed, search=search, uncertainty=uncertainty, evaluation=evaluation,
+        cascaded=cascaded, affordances=(False if no_affordances else None),
+    )
+    tree = _load_tree(tree_path)
+    out_dir = out_dir or f"runs/{tree.get('task', 'tree')}-{config.seed}"
+    try:
+        tuner = Tuner(tree, out_dir, config, progress=_progress(quiet or as_json))
+    except BackendConfigError as exc:
+        raise BebopError([Diagnostic(tree_path, None, None, f"{exc.key or 'env'}: {exc}")]) from None
+    try:
+        summary = tuner.run(resume=bool(resume_dir))
+    except KeyboardInterrupt:
+        click.echo(f"interrupted: {tuner.state.evaluations} evaluations are safe in {out_dir}/journal.jsonl; "
+                   f"continue with: bebop tune --resume {out_dir}", err=True)
+        sys.exit(130)
+    finally:
+        tuner.policy.close()
+    if as_json:
+        click.echo(json.dumps(summary, indent=2, sort_keys=True))
+        return
+    validation = summary["best_validation"] or {}
+    click.echo(f"stopped: {summary['stopped']}")
+    click.echo(f"{summary['evaluations']} evaluations, {summary['training_steps']:,} training steps, "
+               f"{summary['wall_seconds']:.0f} s")
+    if validation:
+        click.echo(f"best tree: validation success {validation['success_rate']:.0%} "
+                   f"(mean reward {validation['mean_dense_reward']:.1f}) over {validation['episodes']} held-out seeds")
+    if summary["steps_to_95"] is not None:
+        click.echo(f"solved (≥ 95 % validation success) after {summary['steps_to_95']:,} training steps")
+    click.echo(f"tuned tree: {out_dir}/tuned.json   (bebop run {out_dir}/tuned.json --episodes 20)")
