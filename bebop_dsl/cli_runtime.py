@@ -118,10 +118,11 @@ def _progress(quiet: bool):
 @click.option("--evaluation", help="Episodes per parameter set: adaptive (3..20), fixed-1, fixed-20 [adaptive].")
 @click.option("--cascaded", is_flag=True, default=None, help="Learn subtree by subtree, each seeding the next with priors.")
 @click.option("--no-affordances", is_flag=True, default=None, help="Train without the affordance penalty.")
+@click.option("--workers", type=click.IntRange(min=1), help="Simulator processes playing episodes in parallel [1].")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--quiet", "-q", is_flag=True, help="No per-evaluation progress lines.")
 def tune_command(tree_path, out_dir, resume_dir, config_file, budget_steps, budget_evals, budget_seconds, stop_success,
-                 seed, search, uncertainty, evaluation, cascaded, no_affordances, as_json, quiet):
+                 seed, search, uncertainty, evaluation, cascaded, no_affordances, workers, as_json, quiet):
     """Tune the parameters of TREE with BeBOP's Bayesian optimization.
 
     Every finished evaluation is in RUN/journal.jsonl before the next starts; the run folder
@@ -157,7 +158,7 @@ def tune_command(tree_path, out_dir, resume_dir, config_file, budget_steps, budg
     config = base.replace(
         budget_steps=budget_steps, budget_evals=budget_evals, budget_seconds=budget_seconds, stop_success=stop_success,
         seed=seed, search=search, uncertainty=uncertainty, evaluation=evaluation,
-        cascaded=cascaded, affordances=(False if no_affordances else None),
+        cascaded=cascaded, affordances=(False if no_affordances else None), workers=workers,
     )
     tree = _load_tree(tree_path)
     out_dir = out_dir or f"runs/{tree.get('task', 'tree')}-{config.seed}"
@@ -172,7 +173,7 @@ def tune_command(tree_path, out_dir, resume_dir, config_file, budget_steps, budg
                    f"continue with: bebop tune --resume {out_dir}", err=True)
         sys.exit(130)
     finally:
-        tuner.policy.close()
+        tuner.executor.close()
     if as_json:
         click.echo(json.dumps(summary, indent=2, sort_keys=True))
         return

@@ -57,14 +57,25 @@ class EvaluationStrategy:
 
 
 def evaluate_training(
-    play: Callable[[int], EpisodeResult], strategy: EvaluationStrategy, best: float | None
+    play: Callable[[list[int]], list[EpisodeResult]],
+    strategy: EvaluationStrategy,
+    best: float | None,
+    batch: int = 1,
 ) -> list[EpisodeResult]:
-    """Play training episodes until the strategy says the score is settled."""
+    """Play training episodes until the strategy says the score is settled.
+
+    `play(seeds)` returns one episode per seed. With `batch` > 1 (parallel workers) seeds
+    are played `batch` at a time; the rule is still applied after each episode in seed
+    order and anything played past its stopping point is dropped, so the outcome is the
+    same as one at a time.
+    """
     results: list[EpisodeResult] = []
-    for seed in strategy.training_seeds():
-        results.append(play(seed))
-        if strategy.should_stop([r.reward for r in results], best):
-            break
+    seeds = strategy.training_seeds()
+    for start in range(0, len(seeds), batch):
+        for result in play(seeds[start:start + batch]):
+            results.append(result)
+            if strategy.should_stop([r.reward for r in results], best):
+                return results
     return results
 
 

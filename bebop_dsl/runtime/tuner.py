@@ -31,8 +31,8 @@ from bebop_dsl.errors import BebopError, Diagnostic
 from bebop_dsl.runtime.config import TuneConfig, save_config
 from bebop_dsl.runtime.evaluation import EvaluationStrategy, evaluate_training, score
 from bebop_dsl.runtime.journal import Journal
-from bebop_dsl.runtime.params import ParameterValues
-from bebop_dsl.runtime.policy import EpisodeResult, Policy, summarize
+from bebop_dsl.runtime.executor import Executor, make_executor
+from bebop_dsl.runtime.policy import summarize
 from bebop_dsl.runtime.subtrees import cascade
 
 SOLVED = 0.95
@@ -100,6 +100,7 @@ class Tuner:
         config: TuneConfig,
         *,
         backend=None,
+        executor: Executor | None = None,
         progress: Callable[[dict[str, Any]], None] | None = None,
     ):
         from bebop_dsl.runtime.space import SearchSpace
@@ -118,11 +119,8 @@ class Tuner:
         if not self.space.names:
             raise BebopError([Diagnostic(str(self.out), None, None, "the tree has no learnable parameters: nothing to tune")])
         self.journal = Journal(self.out / "journal.jsonl")
-        self.values = ParameterValues(tree["parameters"])
-        self.policy = Policy(tree, backend=backend, values=self.values)
-        self.policy.use_affordances = config.affordances
         self.stage_trees = cascade(tree) if config.cascaded else [tree]
-        self._stage_policies: dict[int, Policy] = {}
+        self.executor = executor or make_executor(self.stage_trees, config.workers, config.affordances, backend)
         self.stages: list[_Stage] = []
         self.state = TuneState()
 
@@ -132,19 +130,11 @@ class Tuner:
         names = [p["name"] for p in stage_tree["parameters"] if p.get("learnable", True)]
         priors = None
         if index > 0 and self.stages[-1].best_params:
-            priors = {n: v for n, v in self._full_values(self.stages[-1].best_params).items() if n in names}
+            learned = set(self.stages[-1].names)  # subtrees nest: this covers every earlier stage
+            priors = {n: v for n, v in self._full_values(self.stages[-1].best_params).items() if n in learned}
         stage = _Stage(stage_tree, names, _make_optimizer(self.space.subspace(names), self.config, index, priors))
         self.stages.append(stage)
         return stage
-
-    def _policy_for(self, index: int) -> Policy:
-        if index == len(self.stage_trees) - 1:
-            return self.policy
-        if index not in self._stage_policies:
-            policy = Policy(self.stage_trees[index], backend=self.policy.backend, values=self.values)
-            policy.use_affordances = self.config.affordances
-            self._stage_policies[index] = policy
-        return self._stage_policies[index]
 
     def _full_values(self, stage_params: dict[str, Any]) -> dict[str, Any]:
         """All learnable values: defaults, then the best of earlier stages, then these."""
@@ -245,9 +235,6 @@ class Tuner:
             return f"validation success {s.best_validation['success_rate']:.0%} ≥ {c.stop_success:.0%}"
         return None
 
-    def _play(self, policy: Policy, seeds: list[int]) -> list[EpisodeResult]:
-        return [policy.run_episode(seed) for seed in seeds]
-
     def run(self, resume: bool = False) -> dict[str, Any]:
         self._setup(resume)
         started = time.monotonic() - self.state.elapsed
@@ -256,17 +243,16 @@ class Tuner:
             while reason is None:
                 index = len(self.stages) - 1
                 stage = self.stages[-1]
-                policy = self._policy_for(index)
                 params = stage.optimizer.suggest()
-                for name, value in self._full_values(params).items():
-                    self.values.values[name] = value
-                episodes = evaluate_training(policy.run_episode, self.strategy, stage.best_value)
+                values = self._full_values(params)
+                episodes = evaluate_training(lambda seeds: self.executor.play(index, values, seeds),
+                                             self.strategy, stage.best_value, batch=self.executor.workers)
                 value = score(episodes)
                 stage.optimizer.observe(params, value)
                 validation = None
                 final_stage = index == len(self.stage_trees) - 1
                 if final_stage and (self.state.best_value is None or value > self.state.best_value):
-                    validation = summarize(self._play_validation(policy))
+                    validation = summarize(self.executor.play(index, values, self.strategy.validation_seeds()))
                 steps = sum(e.steps for e in episodes)
                 record = {
                     "kind": "evaluation", "index": self.state.evaluations, "stage": index,
@@ -285,9 +271,6 @@ class Tuner:
         finally:
             self.write_outputs(reason or "interrupted")
         return self.summary(reason)
-
-    def _play_validation(self, policy: Policy) -> list[EpisodeResult]:
-        return self._play(policy, self.strategy.validation_seeds())
 
     # --- outputs --------------------------------------------------------------------
     def summary(self, reason: str | None) -> dict[str, Any]:

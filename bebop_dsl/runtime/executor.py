@@ -1,0 +1,106 @@
+"""Where episodes run: in this process, or in N long-lived simulator processes.
+
+An executor plays a list of seeds for one parameter assignment and returns the episodes in
+seed order. Because every episode is a pure function of (tree, parameters, seed), running
+them in parallel changes wall time only: the adaptive rule still sees the same episodes in
+the same order (episodes played past its stopping point are discarded, not counted).
+
+    executor = make_executor(trees, workers=2)
+    results = executor.play(stage=0, values={"grasp[0].yaw": 0.3, ...}, seeds=[100, 101])
+
+`trees` is the list of trees a run may play (the cascade stages; one tree otherwise).
+"""
+from __future__ import annotations
+
+import multiprocessing
+from typing import Any, Protocol
+
+from bebop_dsl.runtime.policy import EpisodeResult, Policy
+
+
+class Executor(Protocol):
+    workers: int
+
+    def play(self, stage: int, values: dict[str, Any], seeds: list[int]) -> list[EpisodeResult]: ...
+
+    def close(self) -> None: ...
+
+
+class _Players:
+    """One backend and a policy per tree, created lazily, sharing the backend."""
+
+    def __init__(self, trees: list[dict], use_affordances: bool, backend=None):
+        self.trees = trees
+        self.use_affordances = use_affordances
+        self.backend = backend
+        self.policies: dict[int, Policy] = {}
+
+    def policy(self, stage: int) -> Policy:
+        if stage not in self.policies:
+            policy = Policy(self.trees[stage], backend=self.backend)
+            policy.use_affordances = self.use_affordances
+            self.backend = policy.backend
+            self.policies[stage] = policy
+        return self.policies[stage]
+
+    def play(self, stage: int, values: dict[str, Any], seed: int) -> EpisodeResult:
+        policy = self.policy(stage)
+        policy.values.values.update(values)
+        return policy.run_episode(seed)
+
+    def close(self) -> None:
+        if self.backend is not None:
+            self.backend.close()
+
+
+class SerialExecutor:
+    """Episodes one after another in this process."""
+
+    workers = 1
+
+    def __init__(self, trees: list[dict], use_affordances: bool = True, backend=None):
+        self.players = _Players(trees, use_affordances, backend)
+
+    def play(self, stage: int, values: dict[str, Any], seeds: list[int]) -> list[EpisodeResult]:
+        return [self.players.play(stage, values, seed) for seed in seeds]
+
+    def close(self) -> None:
+        self.players.close()
+
+
+_worker_players: _Players | None = None
+
+
+def _init_worker(trees: list[dict], use_affordances: bool) -> None:
+    global _worker_players
+    _worker_players = _Players(trees, use_affordances)
+
+
+def _play_in_worker(task: tuple[int, dict[str, Any], int]) -> EpisodeResult:
+    stage, values, seed = task
+    assert _worker_players is not None
+    return _worker_players.play(stage, values, seed)
+
+
+class ProcessExecutor:
+    """N simulator processes kept alive for the whole run (making a robosuite env costs seconds)."""
+
+    def __init__(self, trees: list[dict], workers: int, use_affordances: bool = True):
+        self.workers = workers
+        # spawn: a fresh interpreter per worker; forking a process that holds MuJoCo/OpenGL
+        # state is not safe.
+        context = multiprocessing.get_context("spawn")
+        self.pool = context.Pool(workers, initializer=_init_worker, initargs=(trees, use_affordances))
+
+    def play(self, stage: int, values: dict[str, Any], seeds: list[int]) -> list[EpisodeResult]:
+        return self.pool.map(_play_in_worker, [(stage, values, seed) for seed in seeds], chunksize=1)
+
+    def close(self) -> None:
+        self.pool.terminate()
+        self.pool.join()
+
+
+def make_executor(trees: list[dict], workers: int = 1, use_affordances: bool = True, backend=None) -> Executor:
+    if workers <= 1:
+        return SerialExecutor(trees, use_affordances, backend)
+    return ProcessExecutor(trees, workers, use_affordances)
