@@ -252,7 +252,10 @@ class Tuner:
                 validation = None
                 final_stage = index == len(self.stage_trees) - 1
                 if final_stage and (self.state.best_value is None or value > self.state.best_value):
-                    validation = summarize(self.executor.play(index, values, self.strategy.validation_seeds()))
+                    played = self.executor.play(index, values, self.strategy.validation_seeds())
+                    validation = dict(summarize(played), seeds=[
+                        {"seed": e.seed, "success": e.success, "reward": e.dense_reward, "steps": e.steps,
+                         "status": e.status, "fault": e.fault} for e in played])
                 steps = sum(e.steps for e in episodes)
                 record = {
                     "kind": "evaluation", "index": self.state.evaluations, "stage": index,
