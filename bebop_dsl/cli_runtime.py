@@ -119,10 +119,13 @@ def _progress(quiet: bool):
 @click.option("--cascaded", is_flag=True, default=None, help="Learn subtree by subtree, each seeding the next with priors.")
 @click.option("--no-affordances", is_flag=True, default=None, help="Train without the affordance penalty.")
 @click.option("--workers", type=click.IntRange(min=1), help="Simulator processes playing episodes in parallel [1].")
+@click.option("--executor", type=click.Choice(["local", "ray"]),
+              help="Where episodes run: local processes, or Ray actors (pip install \"bebop-dsl[ray]\") [local].")
+@click.option("--address", help="Ray cluster address for --executor ray, e.g. auto or ray://head:10001.")
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--quiet", "-q", is_flag=True, help="No per-evaluation progress lines.")
 def tune_command(tree_path, out_dir, resume_dir, config_file, budget_steps, budget_evals, budget_seconds, stop_success,
-                 seed, search, uncertainty, evaluation, cascaded, no_affordances, workers, as_json, quiet):
+                 seed, search, uncertainty, evaluation, cascaded, no_affordances, workers, executor, address, as_json, quiet):
     """Tune the parameters of TREE with BeBOP's Bayesian optimization.
 
     Every finished evaluation is in RUN/journal.jsonl before the next starts; the run folder
@@ -158,7 +161,7 @@ def tune_command(tree_path, out_dir, resume_dir, config_file, budget_steps, budg
     config = base.replace(
         budget_steps=budget_steps, budget_evals=budget_evals, budget_seconds=budget_seconds, stop_success=stop_success,
         seed=seed, search=search, uncertainty=uncertainty, evaluation=evaluation,
-        cascaded=cascaded, affordances=(False if no_affordances else None), workers=workers,
+        cascaded=cascaded, affordances=(False if no_affordances else None), workers=workers, executor=executor, address=address,
     )
     tree = _load_tree(tree_path)
     out_dir = out_dir or f"runs/{tree.get('task', 'tree')}-{config.seed}"

@@ -35,6 +35,8 @@ class TuneConfig:
     validation_seed: int = 1337
     validation_episodes: int = 20
     workers: int = 1
+    executor: str = "local"  # local | ray
+    address: str | None = None  # Ray cluster address ("auto" joins this machine's cluster)
 
     def replace(self, **changes) -> "TuneConfig":
         return dataclasses.replace(self, **{k: v for k, v in changes.items() if v is not None})
@@ -43,7 +45,7 @@ class TuneConfig:
         return dataclasses.asdict(self)
 
 
-_CHOICES = {"search": ("bo", "random"), "uncertainty": ("distance", "trees")}
+_CHOICES = {"search": ("bo", "random"), "uncertainty": ("distance", "trees"), "executor": ("local", "ray")}
 
 
 def _types(field: dataclasses.Field) -> tuple[type, ...]:

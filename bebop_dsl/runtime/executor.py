@@ -100,7 +100,47 @@ class ProcessExecutor:
         self.pool.join()
 
 
-def make_executor(trees: list[dict], workers: int = 1, use_affordances: bool = True, backend=None) -> Executor:
+class RayExecutor:
+    """Episodes on a Ray cluster: `workers` actors, each a simulator process of its own.
+
+    `address` is passed to `ray.init` ("auto" joins the cluster this machine belongs to;
+    None starts a local instance). Seeds are dealt to the actors round robin and the
+    results put back in seed order, so results do not depend on the cluster.
+    """
+
+    def __init__(self, trees: list[dict], workers: int, use_affordances: bool = True, address: str | None = "auto"):
+        try:
+            import ray
+        except ImportError:
+            raise RuntimeError('the Ray executor needs Ray: pip install "bebop-dsl[ray]"') from None
+        self._ray = ray
+        if not ray.is_initialized():
+            ray.init(address=address, include_dashboard=False, log_to_driver=False)
+        actor = ray.remote(num_cpus=1)(_Players)
+        self.workers = workers
+        self.actors = [actor.remote(trees, use_affordances) for _ in range(workers)]
+
+    def play(self, stage: int, values: dict[str, Any], seeds: list[int]) -> list[EpisodeResult]:
+        futures = [self.actors[k % self.workers].play.remote(stage, values, seed) for k, seed in enumerate(seeds)]
+        return self._ray.get(futures)
+
+    def close(self) -> None:
+        for actor in self.actors:
+            self._ray.kill(actor)
+        self.actors = []
+
+
+def make_executor(
+    trees: list[dict],
+    workers: int = 1,
+    use_affordances: bool = True,
+    backend=None,
+    kind: str = "local",
+    address: str | None = "auto",
+) -> Executor:
+    """`kind` "local": this process (workers 1) or N processes; "ray": N Ray actors."""
+    if kind == "ray":
+        return RayExecutor(trees, max(workers, 1), use_affordances, address)
     if workers <= 1:
         return SerialExecutor(trees, use_affordances, backend)
     return ProcessExecutor(trees, workers, use_affordances)

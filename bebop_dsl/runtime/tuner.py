@@ -37,7 +37,7 @@ from bebop_dsl.runtime.subtrees import cascade
 
 SOLVED = 0.95
 # Settings a resumed run may change: they decide when to stop, not what is proposed.
-RESUMABLE_CHANGES = {"budget_steps", "budget_evals", "budget_seconds", "stop_success", "workers"}
+RESUMABLE_CHANGES = {"budget_steps", "budget_evals", "budget_seconds", "stop_success", "workers", "executor", "address"}
 
 
 def tree_digest(tree: dict) -> str:
@@ -120,7 +120,8 @@ class Tuner:
             raise BebopError([Diagnostic(str(self.out), None, None, "the tree has no learnable parameters: nothing to tune")])
         self.journal = Journal(self.out / "journal.jsonl")
         self.stage_trees = cascade(tree) if config.cascaded else [tree]
-        self.executor = executor or make_executor(self.stage_trees, config.workers, config.affordances, backend)
+        self.executor = executor or make_executor(self.stage_trees, config.workers, config.affordances, backend,
+                                                  kind=config.executor, address=config.address)
         self.stages: list[_Stage] = []
         self.state = TuneState()
 

@@ -1,0 +1,104 @@
+"""Reproduce the paper's learning results: tasks × methods × repetitions of `bebop tune`.
+
+Each repetition is an ordinary run folder, RUNS/<task>/<method>/rep<k>. Rerunning the same
+command skips finished runs and resumes unfinished ones (`bebop tune --resume`), so the
+benchmark survives crashes, Ctrl-C and machine restarts. `--jobs N` runs N repetitions at
+once (one simulator process each; use at most the number of cores).
+
+    python bench/reproduce.py --tasks lift,pnp --methods bebop,trees-std --reps 3 --jobs 2
+    python bench/summarize.py          # writes bench/RESULTS.md and bench/learning_curves.png
+
+Methods: bebop (paper settings), bebop-cascaded, trees-std (plain across-tree
+uncertainty), random (random search with the same evaluation strategy).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+METHODS = {
+    "bebop": [],
+    "bebop-cascaded": ["--cascaded"],
+    "trees-std": ["--uncertainty", "trees"],
+    "random": ["--search", "random"],
+}
+TASKS = ["lift", "pnp", "stack", "nut", "door", "cleanup", "peg", "wipe"]
+
+
+def bebop(*args: str) -> list[str]:
+    return [sys.executable, "-m", "bebop_dsl", *args]
+
+
+def compile_tree(task: str, trees_dir: Path) -> Path:
+    out = trees_dir / f"{task}.json"
+    trees_dir.mkdir(parents=True, exist_ok=True)
+    subprocess.run(bebop("compile", str(ROOT / "domains/robosuite.bdl"), str(ROOT / f"tasks/{task}.goal"), "-o", str(out)),
+                   check=True, cwd=ROOT)
+    return out
+
+
+def finished(run_dir: Path) -> bool:
+    summary = run_dir / "summary.json"
+    if not summary.exists():
+        return False
+    stopped = json.loads(summary.read_text()).get("stopped") or ""
+    return stopped != "interrupted"
+
+
+def run_one(task: str, method: str, rep: int, tree: Path, args) -> tuple[str, int, float]:
+    run_dir = Path(args.runs) / task / method / f"rep{rep}"
+    name = f"{task}/{method}/rep{rep}"
+    if finished(run_dir):
+        return name, 0, 0.0
+    log = run_dir.parent / f"rep{rep}.log"
+    run_dir.parent.mkdir(parents=True, exist_ok=True)
+    budget = ["--budget-steps", str(args.budget_steps), "--stop-success", str(args.stop_success)]
+    if (run_dir / "journal.jsonl").exists():
+        command = bebop("tune", "--resume", str(run_dir), *budget, "--quiet")
+    else:
+        command = bebop("tune", str(tree), "--out", str(run_dir), "--seed", str(rep), *budget, *METHODS[method], "--quiet")
+    start = time.monotonic()
+    with open(log, "a", encoding="utf-8") as f:
+        code = subprocess.run(command, cwd=ROOT, stdout=f, stderr=subprocess.STDOUT).returncode
+    return name, code, time.monotonic() - start
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--tasks", default="lift,pnp,stack,nut,door", help="comma-separated, in run order")
+    parser.add_argument("--methods", default="bebop,trees-std", help=f"comma-separated from {', '.join(METHODS)}")
+    parser.add_argument("--reps", type=int, default=3)
+    parser.add_argument("--budget-steps", type=int, default=100_000)
+    parser.add_argument("--stop-success", type=float, default=0.95,
+                        help="stop a run once solved (the paper's figure is steps to 95 %%)")
+    parser.add_argument("--jobs", type=int, default=1)
+    parser.add_argument("--runs", default=str(ROOT / "runs/bench"))
+    args = parser.parse_args()
+    tasks = [t for t in args.tasks.split(",") if t]
+    methods = [m for m in args.methods.split(",") if m]
+    for item in tasks:
+        if item not in TASKS:
+            parser.error(f"unknown task {item!r} (known: {', '.join(TASKS)})")
+    for item in methods:
+        if item not in METHODS:
+            parser.error(f"unknown method {item!r} (known: {', '.join(METHODS)})")
+    trees = {task: compile_tree(task, Path(args.runs) / "trees") for task in tasks}
+    # repetition-major order: every method gets its first repetition before any gets a third
+    work = [(task, method, rep) for task in tasks for rep in range(args.reps) for method in methods]
+    failures = 0
+    with ThreadPoolExecutor(max_workers=max(args.jobs, 1)) as pool:
+        for name, code, seconds in pool.map(lambda w: run_one(*w, trees[w[0]], args), work):
+            status = "skipped (finished)" if seconds == 0.0 and code == 0 else ("ok" if code == 0 else f"exit {code}")
+            failures += code != 0
+            print(f"{name:<32} {status:<20} {seconds:8.0f} s", flush=True)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
