@@ -1,0 +1,40 @@
+"""The initial design: points evaluated before the surrogate has data to learn from.
+
+BeBOP uses ``10 * D`` uniformly random points (paper §III-B). When priors are given (cascaded
+learning: the previous subtree's best values), the design follows πBO and draws from the prior
+instead, and its very first point is the prior mean itself (dimensions without a prior at their
+defaults), so the solution carried over from the previous subtree is always evaluated.
+
+Every point is drawn from the RNG the optimizer derives for that suggestion, so point ``k`` of the
+design does not depend on how many other points were drawn before it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..space import SearchSpace
+from .acquisition import GaussianPrior
+
+__all__ = ["RandomDesign", "default_n_initial"]
+
+
+def default_n_initial(space: SearchSpace) -> int:
+    """``10 * D`` (at least 2, so that the first surrogate has something to fit)."""
+    return max(10 * len(space), 2)
+
+
+class RandomDesign:
+    """Uniform (or prior-shaped) random points of ``space``, one per call."""
+
+    def __init__(self, space: SearchSpace, prior: GaussianPrior | None = None):
+        self.space = space
+        self.prior = prior
+
+    def point(self, k: int, rng: np.random.Generator) -> np.ndarray:
+        """Unit coordinates of design point number ``k`` (0-based)."""
+        if self.prior is None:
+            return self.space.sample_unit(rng, 1)[0]
+        if k == 0:
+            return self.space.to_unit({**self.space.defaults(), **self.prior.means})
+        return self.prior.sample_unit(rng, 1)[0]
