@@ -198,7 +198,7 @@ class Tuner:
         stage = self.stages[-1]
         if record["stage"] != len(self.stages) - 1:
             raise BebopError([Diagnostic(str(self.journal.path), None, None, "the journal's stages do not follow the configuration; it cannot be resumed")])
-        stage.optimizer.suggest_replayed(record["params"], record["value"])
+        stage.optimizer.replay(record["params"], record["value"])
         self._record_outcome(stage, record)
 
     def _record_outcome(self, stage: _Stage, record: dict[str, Any]) -> None:

@@ -221,6 +221,13 @@ class Optimizer:
             "n_observed": self.n_observed,
         }
 
+    def replay(self, params: Mapping[str, Any], value: float) -> None:
+        """Re-enter one journaled evaluation: count its suggestion and observe its value.
+
+        Replaying a run's records in order leaves the optimizer exactly where the run was."""
+        self._n_suggested += 1
+        self.observe(params, value)
+
     def restore(self, observations: Iterable[tuple[Mapping[str, Any], float]],
                 n_suggested: int) -> "Optimizer":
         """Replay recorded observations (in order) and set the suggestion counter.

@@ -1,0 +1,115 @@
+"""The tuning loop: journal, exact resume (also after kill -9), budgets, cascades — on the toy backend."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from bebop_dsl.errors import BebopError
+from bebop_dsl.runtime.config import TuneConfig
+from bebop_dsl.runtime.journal import Journal
+from bebop_dsl.runtime.tuner import Tuner
+
+FIXTURES = Path(__file__).parent / "fixtures"
+ROOT = Path(__file__).parent.parent
+
+
+def toy_tree():
+    return json.loads((FIXTURES / "toy_lift.json").read_text())
+
+
+def config(**kw):
+    base = dict(budget_evals=30, validation_episodes=4, stop_success=None, n_initial=8)
+    base.update(kw)
+    return TuneConfig(**base)
+
+
+def evaluations(run_dir):
+    return [(r["index"], r["stage"], r["params"], r["value"], r["cum_steps"])
+            for r in Journal(Path(run_dir) / "journal.jsonl").records() if r["kind"] == "evaluation"]
+
+
+def test_a_run_writes_every_output_and_learns(tmp_path):
+    summary = Tuner(toy_tree(), tmp_path / "run", config(budget_evals=40)).run()
+    for name in ("tree.json", "config.yaml", "journal.jsonl", "tuned.json", "best.json", "curve.csv", "curve.png", "summary.json"):
+        assert (tmp_path / "run" / name).exists(), name
+    records = evaluations(tmp_path / "run")
+    assert [r[0] for r in records] == list(range(40))
+    assert summary["evaluations"] == 40 and summary["training_steps"] == records[-1][4]
+    # the tuned tree carries the best values as defaults
+    tuned = json.loads((tmp_path / "run" / "tuned.json").read_text())
+    defaults = {p["name"]: p["default"] for p in tuned["parameters"]}
+    assert all(defaults[k] == v for k, v in summary["best_params"].items())
+    assert summary["best_training_reward"] == max(r[3] for r in records)
+
+
+def test_resume_continues_exactly_where_an_uninterrupted_run_would_be(tmp_path):
+    Tuner(toy_tree(), tmp_path / "whole", config()).run()
+    Tuner(toy_tree(), tmp_path / "parts", config(budget_evals=13)).run()
+    Tuner(toy_tree(), tmp_path / "parts", config(budget_evals=30)).run(resume=True)  # a larger budget may be given
+    assert evaluations(tmp_path / "parts") == evaluations(tmp_path / "whole")
+
+
+def test_resume_refuses_a_changed_search(tmp_path):
+    Tuner(toy_tree(), tmp_path / "run", config(budget_evals=3)).run()
+    with pytest.raises(BebopError, match="configuration differs.*uncertainty"):
+        Tuner(toy_tree(), tmp_path / "run", config(uncertainty="trees")).run(resume=True)
+    with pytest.raises(BebopError, match="already has a journal"):
+        Tuner(toy_tree(), tmp_path / "run", config()).run()
+
+
+def test_budget_in_steps_and_stop_on_success(tmp_path):
+    summary = Tuner(toy_tree(), tmp_path / "a", config(budget_evals=None, budget_steps=600)).run()
+    assert summary["training_steps"] >= 600 and "step budget" in summary["stopped"]
+    records = evaluations(tmp_path / "a")
+    assert records[-2][4] < 600  # it stopped at the first evaluation past the budget
+    # the first evaluation is always the best so far, so it is validated, and 0 % is reached
+    summary = Tuner(toy_tree(), tmp_path / "b", config(budget_evals=200, stop_success=0.0)).run()
+    assert summary["evaluations"] == 1 and "validation success" in summary["stopped"]
+
+
+def test_cascaded_learning_moves_from_the_grasp_to_the_whole_tree(tmp_path):
+    cfg = config(budget_evals=30, cascaded=True, cascade_batch=8)
+    Tuner(toy_tree(), tmp_path / "whole", cfg).run()
+    stages = [r[1] for r in evaluations(tmp_path / "whole")]
+    assert stages[0] == 0 and stages[-1] == 1 and stages == sorted(stages)
+    first_stage_params = evaluations(tmp_path / "whole")[0][2]
+    assert set(first_stage_params) == {"grasp[0].offset.x", "grasp[0].offset.y", "grasp[0].offset.z", "grasp[0].yaw"}
+    Tuner(toy_tree(), tmp_path / "parts", config(budget_evals=11, cascaded=True, cascade_batch=8)).run()
+    Tuner(toy_tree(), tmp_path / "parts", cfg).run(resume=True)
+    assert evaluations(tmp_path / "parts") == evaluations(tmp_path / "whole")
+
+
+SCRIPT = """
+import json, sys
+from bebop_dsl.runtime.config import TuneConfig
+from bebop_dsl.runtime.tuner import Tuner
+tree = json.load(open(sys.argv[1]))
+cfg = TuneConfig(budget_evals=int(sys.argv[3]), validation_episodes=4, stop_success=None, n_initial=8)
+Tuner(tree, sys.argv[2], cfg).run(resume=sys.argv[4] == "resume")
+"""
+
+
+def test_kill_9_mid_run_loses_no_finished_evaluation(tmp_path):
+    tree = str(FIXTURES / "toy_lift.json")
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    run = tmp_path / "killed"
+    proc = subprocess.Popen([sys.executable, "-c", SCRIPT, tree, str(run), "400", "new"], env=env)
+    journal = run / "journal.jsonl"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and (not journal.exists() or journal.read_text().count("\n") < 12):
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    survived = evaluations(run)
+    assert 11 <= len(survived) < 400
+    subprocess.run([sys.executable, "-c", SCRIPT, tree, str(run), "30", "resume"], env=env, check=True)
+    subprocess.run([sys.executable, "-c", SCRIPT, tree, str(tmp_path / "whole"), "30", "new"], env=env, check=True)
+    resumed = evaluations(run)
+    assert resumed[: len(survived)] == survived  # nothing finished was lost or redone
+    assert [r[0] for r in resumed] == list(range(max(30, len(survived))))
+    assert resumed[:30] == evaluations(tmp_path / "whole")[:30]
