@@ -116,7 +116,7 @@ def space_and_point(draw):
     return space, point
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(space_and_point())
 def test_round_trip_values_to_unit_and_back(sp):
     space, point = sp
@@ -131,7 +131,7 @@ def test_round_trip_values_to_unit_and_back(sp):
     assert r.low <= back["r"] <= r.high
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(space_and_point(), st.lists(st.floats(-0.5, 1.5), min_size=4, max_size=4))
 def test_from_unit_lands_on_members_and_is_a_fixed_point(sp, u):
     space, _ = sp

@@ -129,8 +129,12 @@ class GaussianPrior:
         X = self.space.sample_unit(rng, n)
         for j, dim, mu_unit in self._terms:
             if dim.categorical:
-                keep = rng.random(n) < CATEGORICAL_PRIOR_MASS
-                X[keep, j] = mu_unit
+                # The prior's choice with CATEGORICAL_PRIOR_MASS, else one of the others,
+                # matching log_pdf (a random nonzero shift of the index picks "another").
+                mu = int(dim.index_column(np.array([mu_unit]))[0])
+                shift = rng.integers(1, max(dim.size, 2), size=n) * (rng.random(n)
+                                                                     >= CATEGORICAL_PRIOR_MASS)
+                X[:, j] = dim.index_to_unit((mu + shift) % dim.size)
             elif dim.discrete:
                 # Discrete ordered axes: weight every member by the Gaussian and draw one.
                 grid = dim.index_to_unit(np.arange(dim.size))

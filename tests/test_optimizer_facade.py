@@ -1,0 +1,170 @@
+"""The ask/tell facade: determinism and resume, priors, batches, validation."""
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from bebop_dsl.runtime.optimizer import Optimizer
+from bebop_dsl.runtime.space import Categorical, Integer, Ordinal, Real, SearchSpace
+
+SPACE = SearchSpace([Real("a", -1.0, 1.0, std=0.2), Integer("n", 0, 5),
+                     Ordinal("o", [0.1, 0.2, 0.5, 1.0]), Categorical("c", ["x", "y", "z"])])
+
+
+def objective(p):
+    return (-(p["a"] - 0.3) ** 2 - 0.1 * abs(p["n"] - 2) + (p["c"] == "y") + math.log(p["o"]))
+
+
+def _run(opt, steps, journal):
+    """Suggest/observe ``steps`` times, recording observations as a JSON journal would."""
+    for _ in range(steps):
+        p = opt.suggest()
+        v = objective(p)
+        opt.observe(p, v)
+        journal.append(json.loads(json.dumps([p, v])))
+
+
+def test_replay_from_journal_proposes_exactly_the_same_points():
+    opt = Optimizer(SPACE, seed=7, n_initial=6, n_trees=20)
+    journal = []
+    _run(opt, 10, journal)
+    # A parallel batch, observed in a different order than suggested.
+    batch = opt.suggest_batch(3)
+    for p in reversed(batch):
+        opt.observe(p, objective(p))
+        journal.append(json.loads(json.dumps([p, objective(p)])))
+    # The run "crashes" right after one more suggestion whose result never arrived.
+    opt.suggest()
+    state = json.loads(json.dumps(opt.state_dict()))  # plain JSON, no pickle
+
+    resumed = Optimizer.from_state_dict(state, observations=[tuple(e) for e in journal])
+    assert resumed.n_observed == opt.n_observed and resumed.n_suggested == opt.n_suggested
+    for _ in range(4):
+        expected, got = opt.suggest(), resumed.suggest()
+        assert got == expected
+        opt.observe(expected, objective(expected))
+        resumed.observe(got, objective(got))
+    assert resumed.suggest_batch(2) == opt.suggest_batch(2)
+
+
+def test_restore_with_explicit_counter_matches_and_needs_a_fresh_optimizer():
+    opt = Optimizer(SPACE, seed=1, n_initial=5, n_trees=20)
+    _run(opt, 8, [])
+    fresh = Optimizer(SPACE, seed=1, n_initial=5, n_trees=20)
+    fresh.restore(opt.observations(), n_suggested=opt.n_suggested)
+    assert fresh.suggest() == opt.suggest()
+    with pytest.raises(RuntimeError):
+        fresh.restore([], 0)
+
+
+def test_output_depends_on_seed_observations_and_suggestion_counter():
+    def next_point(seed, extra_suggestions=0, steps=5):
+        opt = Optimizer(SPACE, seed=seed, n_initial=5, n_trees=20)
+        _run(opt, steps, [])
+        for _ in range(extra_suggestions):
+            opt.suggest()
+        return opt.suggest()
+
+    assert next_point(0) == next_point(0)
+    assert next_point(0) != next_point(1)
+    # In the initial design each point has its own RNG, so skipping one changes the next.
+    assert next_point(0, steps=2) != next_point(0, extra_suggestions=1, steps=2)
+    assert next_point(0, steps=2) != next_point(0, steps=3)
+
+
+def test_state_dict_round_trip_and_validation():
+    opt = Optimizer(SPACE, seed=3, search="random", priors={"a": 0.5}, prior_beta=5.0)
+    state = opt.state_dict()
+    assert json.loads(json.dumps(state)) == state
+    again = Optimizer.from_state_dict(state)
+    assert again.state_dict() == state
+    with pytest.raises(ValueError):
+        Optimizer.from_state_dict({**state, "format": "other"})
+    with pytest.raises(ValueError):
+        Optimizer.from_state_dict(state, space=SPACE.subspace(["a", "n"]))
+
+
+def test_default_initial_design_is_ten_per_dimension():
+    assert Optimizer(SPACE).n_initial == 40
+
+
+def test_priors_pull_suggestions_toward_the_prior_mean():
+    space = SearchSpace([Real(f"x{i}", 0.0, 1.0, std=0.05) for i in range(3)])
+    mean = {"x0": 0.8, "x1": 0.2, "x2": 0.5}
+    centre = np.array([0.8, 0.2, 0.5])
+    noise = np.random.default_rng(0)
+
+    def distances(priors):
+        opt = Optimizer(space, seed=0, n_initial=5, priors=priors, n_trees=20)
+        out = []
+        for k in range(20):
+            p = opt.suggest()
+            if k >= 5:  # the BO phase only: the prior acts through the acquisition
+                out.append(np.linalg.norm(space.to_unit(p) - centre))
+            opt.observe(p, float(noise.normal()))  # uninformative objective
+        return np.median(out), opt
+
+    with_prior, opt = distances(mean)
+    without, _ = distances(None)
+    assert with_prior < 0.5 * without, (with_prior, without)
+    # The initial design starts at the prior mean (the previous subtree's best).
+    assert opt.observations()[0][0] == mean
+
+
+def test_prior_fades_as_observations_accumulate():
+    """πBO's exponent β/n: with much data the acquisition, not the prior, decides."""
+    # A wrong prior 5 stds from the optimum: it costs evaluations but is overcome.
+    space = SearchSpace([Real("x", 0.0, 1.0, std=0.15)])
+    opt = Optimizer(space, seed=0, n_initial=3, priors={"x": 0.1}, prior_beta=10.0, n_trees=20)
+    for k in range(40):
+        p = opt.suggest()
+        opt.observe(p, -abs(p["x"] - 0.9))  # the optimum is far from the (wrong) prior
+    assert opt.best()[0]["x"] > 0.8
+
+
+def test_suggest_batch_gives_distinct_points_and_discards_the_lies():
+    opt = Optimizer(SPACE, seed=0, n_initial=4, n_trees=20)
+    _run(opt, 6, [])
+    batch = opt.suggest_batch(4)
+    assert len({json.dumps(p, sort_keys=True) for p in batch}) == 4
+    assert opt.n_observed == 6 and opt.n_suggested == 10
+    # An initial-design batch can be requested before any result is back.
+    early = Optimizer(SPACE, seed=0).suggest_batch(5)
+    assert len(early) == 5
+
+
+def test_suggestions_are_never_already_evaluated_points():
+    space = SearchSpace([Categorical("c", ["a", "b", "c"]), Integer("n", 0, 2)])  # 9 points
+    opt = Optimizer(space, seed=0, n_initial=3, n_trees=20)
+    seen = []
+    for _ in range(9):
+        p = opt.suggest()
+        seen.append((p["c"], p["n"]))
+        opt.observe(p, float(p["n"]))
+    assert len(set(seen[3:])) == len(seen[3:])  # BO-phase points are all new
+
+
+def test_observe_validation_and_best():
+    opt = Optimizer(SPACE, seed=0)
+    with pytest.raises(ValueError):
+        opt.best()
+    p = SPACE.defaults()
+    with pytest.raises(ValueError):
+        opt.observe(p, float("nan"))
+    with pytest.raises(ValueError):
+        opt.observe({**p, "a": 3.0}, 1.0)
+    opt.observe(p, 1.0)
+    opt.observe({**p, "c": "z"}, 2.0)
+    opt.observe({**p, "c": "y"}, 2.0)
+    assert opt.best() == ({**p, "c": "z"}, 2.0)
+    for bad in [dict(search="grid"), dict(uncertainty="gp"), dict(lie="median")]:
+        with pytest.raises(ValueError):
+            Optimizer(SPACE, **bad)
+
+
+def test_random_search_ignores_the_model():
+    opt = Optimizer(SPACE, seed=0, search="random", n_initial=2)
+    _run(opt, 5, [])
+    assert all(SPACE.to_unit(p) is not None for p, _ in opt.observations())
