@@ -195,9 +195,11 @@ class Optimizer:
         candidates, _ = self._maximizer.maximize(acquisition, X, y, rng)
 
         # Re-evaluating a point teaches a deterministic objective nothing; take the best new one.
+        # Candidates are compared as they will come back through observe() (from_unit, then
+        # to_unit), so a real coordinate one rounding step away still counts as the same point.
         seen = {x.tobytes() for x in X}
         for x in candidates:
-            if x.tobytes() not in seen:
+            if self.space.to_unit(self.space.from_unit(x)).tobytes() not in seen:
                 return x
         return self.space.sample_unit(rng, 1)[0]
 

@@ -1,0 +1,78 @@
+"""How long one ``Optimizer.suggest()`` takes, and what share of a tuning run that is.
+
+Usage::
+
+    python bench/optimizer_overhead.py                       # the timing table
+    python bench/optimizer_overhead.py --episode-seconds 4.2 # + share of wall time per evaluation
+
+For each dimension ``D`` and number of observations ``n``, the optimizer is given ``n`` random
+observations of a rough synthetic reward (its values do not matter for the timing; what matters
+is that the forest grows out fully, as on real rewards) and the median over ``--repeats`` calls
+of ``suggest()`` in the BO phase is reported. With ``--episode-seconds S`` (the wall time of one
+evaluation, e.g. one Lift episode batch) the table also gives ``t / (t + S)``: the fraction of the
+run spent choosing parameters rather than evaluating them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from bebop_dsl.runtime.optimizer import Optimizer  # noqa: E402
+from bebop_dsl.runtime.space import Real, SearchSpace  # noqa: E402
+
+
+def rough_reward(x: np.ndarray) -> float:
+    """A discontinuous reward over the unit cube (a staircase plus a smooth bump)."""
+    return float(-np.floor(8 * np.abs(x - 0.3)).sum() + np.exp(-8 * ((x - 0.6) ** 2).sum()))
+
+
+def time_suggest(D: int, n: int, repeats: int, seed: int = 0) -> float:
+    """Median wall time (seconds) of ``suggest()`` with ``n`` observations in ``D`` dimensions."""
+    space = SearchSpace([Real(f"p{j}", -1.0, 1.0) for j in range(D)])
+    opt = Optimizer(space, seed=seed, n_initial=min(n, 10 * D))
+    rng = np.random.default_rng(seed)
+    for params in space.sample(rng, n):
+        opt.observe(params, rough_reward(space.to_unit(params)))
+    opt.suggest()  # warm-up: the first call pays for lazy imports inside scikit-learn
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        opt.suggest()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--episode-seconds", type=float, default=None,
+                        help="wall time of one evaluation; adds the optimizer's share of a run")
+    parser.add_argument("--dims", type=int, nargs="+", default=[7, 14])
+    parser.add_argument("--observations", type=int, nargs="+", default=[50, 200, 500])
+    parser.add_argument("--repeats", type=int, default=5)
+    args = parser.parse_args(argv)
+
+    header = f"{'D':>3} {'n_obs':>6} {'suggest [s]':>12}"
+    if args.episode_seconds is not None:
+        header += f" {'share of run':>13}"
+    print(header)
+    print("-" * len(header))
+    for D in args.dims:
+        for n in args.observations:
+            t = time_suggest(D, n, args.repeats)
+            row = f"{D:>3} {n:>6} {t:>12.3f}"
+            if args.episode_seconds is not None:
+                row += f" {t / (t + args.episode_seconds):>12.1%}"
+            print(row, flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
