@@ -12,8 +12,8 @@ from bebop_dsl.runtime.space import Categorical, Integer, Ordinal, Real, SearchS
 
 
 def test_log_ei_matches_the_closed_form():
-    mean = np.array([0.0, 1.0, -2.0, 3.0, 0.5])
-    std = np.array([1.0, 0.5, 2.0, 0.1, 3.0])
+    mean = np.array([0.0, 1.0, -2.0, 3.0, 0.5, -5.0, -9.0])
+    std = np.array([1.0, 0.5, 2.0, 0.1, 3.0, 1.0, 1.0])
     best = 0.7
     z = (mean - best) / std
     direct = (mean - best) * norm.cdf(z) + std * norm.pdf(z)
@@ -29,6 +29,12 @@ def test_log_ei_stays_finite_and_ordered_where_ei_underflows():
     # Continuous across the switch to the asymptotic series at z = -25.
     a, b = log_expected_improvement(np.array([-25.0 + 1e-9, -25.0 - 1e-9]), np.ones(2), 0.0)
     assert a == pytest.approx(b, abs=1e-6)
+
+
+def test_log_ei_is_the_gain_when_improvement_is_certain():
+    gain = np.array([40.0, 1e3, 1e8])
+    np.testing.assert_allclose(log_expected_improvement(gain, np.ones(3), best=0.0),
+                               np.log(gain), rtol=1e-12)
 
 
 def test_log_ei_with_zero_std():

@@ -168,3 +168,22 @@ def test_random_search_ignores_the_model():
     opt = Optimizer(SPACE, seed=0, search="random", n_initial=2)
     _run(opt, 5, [])
     assert all(SPACE.to_unit(p) is not None for p, _ in opt.observations())
+
+
+def test_trees_only_ablation_and_a_space_from_tree_json():
+    tree = {"parameters": [
+        {"name": "grasp[0].yaw", "group": "grasp[0].yaw", "node": "n3", "behavior": "grasp",
+         "type": "real", "low": -1.57, "high": 1.57, "default": 0.0, "std": 0.785,
+         "learnable": True},
+        {"name": "lift[0].threshold", "group": "lift[0].threshold", "node": "n1",
+         "behavior": "lift", "type": "real", "default": 0.06, "learnable": False},
+        {"name": "reach[0].side", "group": "reach[0].side", "node": "n4", "behavior": "reach",
+         "type": "categorical", "choices": ["left", "right"], "learnable": True},
+    ]}
+    space = SearchSpace.from_tree(tree)
+    opt = Optimizer(space, seed=0, uncertainty="trees", n_initial=3, n_trees=10)
+    for _ in range(5):
+        p = opt.suggest()
+        assert set(p) == set(space.names)  # the fixed threshold is never proposed
+        opt.observe(p, p["grasp[0].yaw"])
+    assert opt.state_dict()["uncertainty"] == "trees"

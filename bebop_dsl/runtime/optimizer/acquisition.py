@@ -21,7 +21,7 @@ import math
 from typing import Any, Mapping
 
 import numpy as np
-from scipy.special import erfcx
+from scipy.special import erfcx, ndtr
 from scipy.stats import truncnorm
 
 from ..space import SearchSpace
@@ -42,16 +42,22 @@ def _log_h(z: np.ndarray) -> np.ndarray:
     """``log(z * Phi(z) + phi(z))``, the log of EI per unit of sigma, stable for all ``z``."""
     z = np.asarray(z, dtype=float)
     out = np.empty_like(z)
-    big = z >= _Z_ASYMPTOTIC
-    zb = z[big]
-    # phi(z) + z Phi(z) = exp(-z^2/2) * (1/sqrt(2 pi) + z/2 * erfcx(-z/sqrt 2)); erfcx keeps the
-    # bracket O(1) without computing exp(+z^2/2).
-    out[big] = -0.5 * zb * zb + np.log(np.maximum(
-        1.0 / math.sqrt(2.0 * math.pi) + 0.5 * zb * erfcx(-zb / math.sqrt(2.0)), 1e-300))
-    zs = z[~big]
-    # Mills-ratio expansion: h(z) ~ phi(z) / z^2 * (1 - 3/z^2 + 15/z^4).
-    out[~big] = (-0.5 * zs * zs - _LOG_SQRT_2PI - 2.0 * np.log(-zs)
-                 + np.log1p(-3.0 / zs**2 + 15.0 / zs**4))
+    # z >= 0: both terms are positive, the direct formula is exact enough.
+    pos = z >= 0
+    zp = z[pos]
+    out[pos] = np.log(zp * ndtr(zp) + np.exp(-0.5 * zp * zp) / math.sqrt(2.0 * math.pi))
+    # -25 <= z < 0: phi(z) + z Phi(z) = exp(-z^2/2) * (1/sqrt(2 pi) + z/2 * erfcx(-z/sqrt 2)).
+    # erfcx keeps the bracket O(1) (no exp(-z^2/2) underflow), and is bounded for these z.
+    mid = (z < 0) & (z >= _Z_ASYMPTOTIC)
+    zm = z[mid]
+    out[mid] = -0.5 * zm * zm + np.log(np.maximum(
+        1.0 / math.sqrt(2.0 * math.pi) + 0.5 * zm * erfcx(-zm / math.sqrt(2.0)), 1e-300))
+    # z < -25: the bracket cancels catastrophically; use the Mills-ratio expansion
+    # h(z) ~ phi(z) / z^2 * (1 - 3/z^2 + 15/z^4).
+    low = z < _Z_ASYMPTOTIC
+    zs = z[low]
+    out[low] = (-0.5 * zs * zs - _LOG_SQRT_2PI - 2.0 * np.log(-zs)
+                + np.log1p(-3.0 / zs**2 + 15.0 / zs**4))
     return out
 
 
