@@ -127,9 +127,15 @@ def test_prior_fades_as_observations_accumulate():
 def test_suggest_batch_gives_distinct_points_and_discards_the_lies():
     opt = Optimizer(SPACE, seed=0, n_initial=4, n_trees=20)
     _run(opt, 6, [])
+    twin = Optimizer(SPACE, seed=0, n_initial=4, n_trees=20).restore(opt.observations(), 6)
     batch = opt.suggest_batch(4)
     assert len({json.dumps(p, sort_keys=True) for p in batch}) == 4
     assert opt.n_observed == 6 and opt.n_suggested == 10
+    # A batch is exactly asynchronous suggestions with the earlier points pending.
+    asynchronous = []
+    for _ in range(4):
+        asynchronous.append(twin.suggest(pending=asynchronous))
+    assert asynchronous == batch and twin.n_observed == 6
     # An initial-design batch can be requested before any result is back.
     early = Optimizer(SPACE, seed=0).suggest_batch(5)
     assert len(early) == 5

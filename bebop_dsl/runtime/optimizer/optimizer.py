@@ -111,7 +111,7 @@ class Optimizer:
         self._X: list[np.ndarray] = []
         self._y: list[float] = []
         self._n_suggested = 0
-        # Constant-liar placeholders for points suggested in the current batch (unit x, value).
+        # Constant-liar placeholders (unit x, value) for the points of suggest(pending=...).
         self._pending: list[tuple[np.ndarray, float]] = []
 
     # -- ask / tell ------------------------------------------------------------------------------
@@ -123,12 +123,23 @@ class Optimizer:
     def n_suggested(self) -> int:
         return self._n_suggested
 
-    def suggest(self) -> dict:
-        """The next parameter dict to evaluate."""
+    def suggest(self, pending: Iterable[Mapping[str, Any]] = ()) -> dict:
+        """The next parameter dict to evaluate.
+
+        ``pending``: points suggested earlier whose results are not back yet (asynchronous
+        parallel workers). They enter the model as constant lies (see ``lie``) so the new point
+        goes elsewhere; they are not recorded. For resume, replay the same ``pending`` lists.
+        """
         k = self._n_suggested
         rng = np.random.default_rng([self.seed, k])
+        lie = self._lie_value()
+        self._pending = [(self.space.to_unit(p), lie) for p in pending]
+        try:
+            x = self._propose(k, rng)
+        finally:
+            self._pending = []
         self._n_suggested += 1
-        return self.space.from_unit(self._propose(k, rng))
+        return self.space.from_unit(x)
 
     def observe(self, params: Mapping[str, Any], value: float) -> None:
         """Record that ``params`` (a complete dict of the space) earned reward ``value``."""
@@ -142,24 +153,22 @@ class Optimizer:
     def suggest_batch(self, n: int) -> list[dict]:
         """``n`` points to evaluate in parallel (constant liar).
 
-        After each suggestion the point is provisionally "observed" with the lie value (the
-        ``lie`` statistic of the real observations), so the next suggestion moves elsewhere. The
-        lies are discarded afterwards; observe the real values as they come in. Equivalent to
-        ``n`` calls of :meth:`suggest` for the counter, so resume works unchanged.
+        Each point is chosen with the previous ones of the batch as ``pending`` (provisionally
+        "observed" with the lie value), so the batch spreads out. Nothing is recorded; observe the
+        real values as they come in. Counts as ``n`` suggestions, so resume works unchanged.
         """
         if n < 0:
             raise ValueError("n must be non-negative")
-        y = np.asarray(self._y)
-        lie = 0.0 if y.size == 0 else float({"min": np.min, "mean": np.mean, "max": np.max}
-                                             [self.lie](y))
-        out = []
-        try:
-            for _ in range(n):
-                out.append(self.suggest())
-                self._pending.append((self.space.to_unit(out[-1]), lie))
-        finally:
-            self._pending.clear()
+        out: list[dict] = []
+        for _ in range(n):
+            out.append(self.suggest(pending=out))
         return out
+
+    def _lie_value(self) -> float:
+        """The constant-liar value: the ``lie`` statistic of the real observations."""
+        if not self._y:
+            return 0.0
+        return float({"min": np.min, "mean": np.mean, "max": np.max}[self.lie](self._y))
 
     def best(self) -> tuple[dict, float]:
         """The best observed ``(params, value)`` (the first one on ties)."""
