@@ -52,7 +52,7 @@ class LocalSearch:
     # -- neighbourhood ---------------------------------------------------------------------------
     def neighbours(self, P: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """One-axis neighbours of each row of ``P``: shape ``(len(P), K, D)``."""
-        s, D = P.shape
+        s = len(P)
         blocks = []
         for j, dim in enumerate(self.space.dims):
             col = P[:, j]
@@ -73,7 +73,7 @@ class LocalSearch:
                 if m == 1:
                     continue
                 k = min(self.n_neighbours, m - 1)
-                shift = np.stack([rng.permutation(np.arange(1, m))[:k] for _ in range(s)])
+                shift = rng.permuted(np.tile(np.arange(1, m), (s, 1)), axis=1)[:, :k]
                 new = dim.index_to_unit((dim.index_column(col)[:, None] + shift) % m)
             block = np.repeat(P[:, None, :], new.shape[1], axis=1)
             block[:, :, j] = new

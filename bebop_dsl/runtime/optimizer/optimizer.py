@@ -11,8 +11,8 @@ Usage (maximization)::
 
 One suggestion is:
 
-- while fewer than ``n_initial`` (default ``10 * D``) points were suggested: a point of the
-  initial design (:mod:`.initial_design`);
+- until ``n_initial`` (default ``10 * D``) points have been suggested (or observed): a point of
+  the initial design (:mod:`.initial_design`);
 - afterwards: fit the extra-trees surrogate (:mod:`.surrogate`) on all observations, build the
   expected improvement over the best observed reward (:mod:`.acquisition`), weighted by the prior
   when priors are given, maximize it by local search (:mod:`.maximizer`) and return the best
@@ -24,8 +24,8 @@ Determinism and resume
 ----------------------
 Suggestion number ``k`` draws all of its randomness — design point, forest seed, random
 candidates, neighbourhoods — from ``np.random.default_rng([seed, k])``. The output is therefore a
-pure function of ``seed``, the ordered sequence of ``observe()`` calls and the number of
-suggestions made so far. To resume a run from a journal, rebuild the optimizer and replay::
+pure function of ``seed``, ``k`` (the number of suggestions made so far), the ordered list of
+observations made so far and the ``pending`` points passed to that suggestion. To resume a run from a journal, rebuild the optimizer and replay::
 
     opt = Optimizer.from_state_dict(saved_state, observations=[(params, value), ...])
 
