@@ -8,7 +8,7 @@ Usage::
 For each dimension ``D`` and number of observations ``n``, the optimizer is given ``n`` random
 observations of a rough synthetic reward (its values do not matter for the timing; what matters
 is that the forest grows out fully, as on real rewards) and the median over ``--repeats`` calls
-of ``suggest()`` in the BO phase is reported. With ``--episode-seconds S`` (the wall time of one
+of ``suggest()`` in the BO phase is reported, as wall time and as CPU time of this process. With ``--episode-seconds S`` (the wall time of one
 evaluation, e.g. one Lift episode batch) the table also gives ``t / (t + S)``: the fraction of the
 run spent choosing parameters rather than evaluating them.
 """
@@ -34,20 +34,24 @@ def rough_reward(x: np.ndarray) -> float:
     return float(-np.floor(8 * np.abs(x - 0.3)).sum() + np.exp(-8 * ((x - 0.6) ** 2).sum()))
 
 
-def time_suggest(D: int, n: int, repeats: int, seed: int = 0) -> float:
-    """Median wall time (seconds) of ``suggest()`` with ``n`` observations in ``D`` dimensions."""
+def time_suggest(D: int, n: int, repeats: int, seed: int = 0) -> tuple[float, float]:
+    """Median wall and CPU time (seconds) of ``suggest()``, ``n`` observations, ``D`` dims.
+
+    CPU time is reported too because on a shared machine wall time mostly measures the load.
+    """
     space = SearchSpace([Real(f"p{j}", -1.0, 1.0) for j in range(D)])
     opt = Optimizer(space, seed=seed, n_initial=min(n, 10 * D))
     rng = np.random.default_rng(seed)
     for params in space.sample(rng, n):
         opt.observe(params, rough_reward(space.to_unit(params)))
     opt.suggest()  # warm-up: the first call pays for lazy imports inside scikit-learn
-    times = []
+    wall, cpu = [], []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start, start_cpu = time.perf_counter(), time.process_time()
         opt.suggest()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+        wall.append(time.perf_counter() - start)
+        cpu.append(time.process_time() - start_cpu)
+    return statistics.median(wall), statistics.median(cpu)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -59,15 +63,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args(argv)
 
-    header = f"{'D':>3} {'n_obs':>6} {'suggest [s]':>12}"
+    header = f"{'D':>3} {'n_obs':>6} {'suggest [s]':>12} {'cpu [s]':>8}"
     if args.episode_seconds is not None:
         header += f" {'share of run':>13}"
     print(header)
     print("-" * len(header))
     for D in args.dims:
         for n in args.observations:
-            t = time_suggest(D, n, args.repeats)
-            row = f"{D:>3} {n:>6} {t:>12.3f}"
+            t, cpu = time_suggest(D, n, args.repeats)
+            row = f"{D:>3} {n:>6} {t:>12.3f} {cpu:>8.3f}"
             if args.episode_seconds is not None:
                 row += f" {t / (t + args.episode_seconds):>12.1%}"
             print(row, flush=True)
