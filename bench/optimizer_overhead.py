@@ -8,9 +8,10 @@ Usage::
 For each dimension ``D`` and number of observations ``n``, the optimizer is given ``n`` random
 observations of a rough synthetic reward (its values do not matter for the timing; what matters
 is that the forest grows out fully, as on real rewards) and the median over ``--repeats`` calls
-of ``suggest()`` in the BO phase is reported, as wall time and as CPU time of this process. With ``--episode-seconds S`` (the wall time of one
-evaluation, e.g. one Lift episode batch) the table also gives ``t / (t + S)``: the fraction of the
-run spent choosing parameters rather than evaluating them.
+of ``suggest()`` in the BO phase is reported, as wall time and as CPU time of this process.
+With ``--episode-seconds S`` (the wall time of one evaluation, e.g. one Lift episode batch) the
+table also gives ``t / (t + S)``: the fraction of the run spent choosing parameters rather than
+evaluating them.
 """
 
 from __future__ import annotations

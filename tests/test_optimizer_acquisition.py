@@ -88,8 +88,8 @@ def test_neighbours_change_one_axis_and_stay_on_the_grid():
 
 
 def test_local_search_climbs_to_the_maximum_of_a_known_acquisition():
-    space = SearchSpace([Real(f"x{j}", 0.0, 1.0) for j in range(4)] + [Ordinal("o", [1, 2, 3, 4, 5]),
-                         Categorical("c", ["a", "b", "c", "d"])])
+    space = SearchSpace([Real(f"x{j}", 0.0, 1.0) for j in range(4)]
+                        + [Ordinal("o", [1, 2, 3, 4, 5]), Categorical("c", ["a", "b", "c", "d"])])
     target = np.array([0.31, 0.77, 0.05, 0.5, 0.75, 2 / 3])
 
     def acq(X):

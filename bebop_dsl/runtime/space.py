@@ -4,18 +4,15 @@ A :class:`SearchSpace` is an ordered list of named dimensions. Every dimension m
 to one coordinate of the unit cube, so the optimizer works on ``x in [0, 1]^D`` whatever the
 parameter types are:
 
-=============  ==============================  ==================================================
-dimension      value                            unit coordinate
-=============  ==============================  ==================================================
-``Real``       float in ``[low, high]``          ``(v - low) / (high - low)``
-``Integer``    int in ``[low, high]``            ``(v - low) / (high - low)`` (a grid of points)
-``Ordinal``    one of ``values`` (ordered)       ``index / (m - 1)`` (a grid of points)
-``Categorical`` one of ``choices`` (unordered)   ``index / (m - 1)``; distances treat it as 0/1
-=============  ==============================  ==================================================
+- ``Real``: a float in ``[low, high]`` -> ``(v - low) / (high - low)``;
+- ``Integer``: an int in ``[low, high]`` -> ``(v - low) / (high - low)`` (a grid of points);
+- ``Ordinal``: one of the ordered ``values`` -> ``index / (m - 1)`` (a grid of points);
+- ``Categorical``: one of the unordered ``choices`` -> ``index / (m - 1)``; the surrogate's
+  distance treats two different choices as 1 apart whatever their indices.
 
-Discrete dimensions therefore occupy a grid of ``m`` points in ``[0, 1]``; :meth:`SearchSpace.
-from_unit` rounds any coordinate to the nearest grid point, so ``from_unit(to_unit(v)) == v``
-exactly for integer, ordinal and categorical values, and up to floating-point rounding of the
+Discrete dimensions therefore occupy a grid of ``m`` points in ``[0, 1]``;
+:meth:`SearchSpace.from_unit` rounds any coordinate to the nearest grid point, so
+``from_unit(to_unit(v)) == v`` exactly for integer, ordinal and categorical values, and up to floating-point rounding of the
 affine map for reals (which are clipped so the bounds themselves map back exactly).
 
 The space is built from the ``parameters`` list of a compiled ``tree.json`` with
@@ -99,7 +96,8 @@ class Real(Dimension):
         if not (math.isfinite(self.low) and math.isfinite(self.high)) or self.low > self.high:
             raise ValueError(f"{self.name}: bad bounds [{self.low}, {self.high}]")
         if self.default is not None and not self.low <= self.default <= self.high:
-            raise ValueError(f"{self.name}: default {self.default} outside [{self.low}, {self.high}]")
+            raise ValueError(f"{self.name}: default {self.default} outside "
+                             f"[{self.low}, {self.high}]")
         if self.std is not None and not self.std > 0:
             raise ValueError(f"{self.name}: std must be positive, got {self.std}")
 
@@ -199,7 +197,9 @@ class Integer(_Grid):
         return [int(i) + int(self.low) for i in self.index_column(u)]
 
     def default_value(self):
-        return int(self.default) if self.default is not None else (int(self.low) + int(self.high)) // 2
+        if self.default is not None:
+            return int(self.default)
+        return (int(self.low) + int(self.high)) // 2
 
     def to_dict(self):
         return {"type": "integer", "name": self.name, "low": self.low, "high": self.high,
@@ -248,7 +248,9 @@ class Ordinal(_Grid):
         return [self.values[i] for i in self.index_column(u)]
 
     def default_value(self):
-        return self.default if self.default is not None else self.values[(len(self.values) - 1) // 2]
+        if self.default is not None:
+            return self.default
+        return self.values[(len(self.values) - 1) // 2]
 
     def to_dict(self):
         return {"type": "ordinal", "name": self.name, "values": list(self.values),

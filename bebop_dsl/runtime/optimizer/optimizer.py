@@ -25,7 +25,8 @@ Determinism and resume
 Suggestion number ``k`` draws all of its randomness — design point, forest seed, random
 candidates, neighbourhoods — from ``np.random.default_rng([seed, k])``. The output is therefore a
 pure function of ``seed``, ``k`` (the number of suggestions made so far), the ordered list of
-observations made so far and the ``pending`` points passed to that suggestion. To resume a run from a journal, rebuild the optimizer and replay::
+observations made so far and the ``pending`` points passed to that suggestion. To resume a run
+from a journal, rebuild the optimizer and replay::
 
     opt = Optimizer.from_state_dict(saved_state, observations=[(params, value), ...])
 
