@@ -317,19 +317,28 @@ def plot_learning_curve(curve: list[dict[str, Any]], records: list[dict[str, Any
     return buffer.getvalue()
 
 
-_UNSAFE_SVG = re.compile(r"<\s*(script|foreignObject|iframe)|\son\w+\s*=|javascript:", re.IGNORECASE)
+_TAG = re.compile(r"<[^>]*>")
+_QUOTED = re.compile(r'"[^"]*"|\'[^\']*\'')
+_UNSAFE_ELEMENT = re.compile(r"<\s*/?\s*(script|foreignObject|iframe|object|embed)\b", re.IGNORECASE)
+_HANDLER = re.compile(r"\son\w+\s*=", re.IGNORECASE)
+_SCRIPT_URL = re.compile(r"href\s*=\s*[\"']\s*javascript:", re.IGNORECASE)
 
 
 def _inline_svg(svg: bytes) -> Markup | None:
     """Graphviz SVG ready to inline in HTML: without the XML prolog, DOCTYPE and comments.
 
-    None if it contains anything executable — it never should, as Graphviz escapes label
-    text, but the report then falls back to the DOT text rather than trust it.
+    None if any of its tags could run script (a script/foreignObject element, an `on...=`
+    handler, a `javascript:` link). It never should: Graphviz escapes label text, so text
+    such as `<img onerror=...>` in a node label arrives as `&lt;img ...` content, not as a
+    tag. Only tags are inspected, with their quoted attribute values blanked, so escaped
+    text and tooltips that merely mention such words do not trigger the fallback.
     """
     text = svg.decode("utf-8", "replace")
     text = re.sub(r"<\?xml[^>]*\?>|<!DOCTYPE[^>]*>|<!--.*?-->", "", text, flags=re.DOTALL).strip()
-    if _UNSAFE_SVG.search(text):
-        return None
+    for tag in _TAG.findall(text):
+        bare = _QUOTED.sub('""', tag)
+        if _UNSAFE_ELEMENT.match(bare) or _HANDLER.search(bare) or _SCRIPT_URL.search(tag):
+            return None
     return Markup(text)
 
 
