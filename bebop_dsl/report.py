@@ -306,7 +306,7 @@ def plot_learning_curve(curve: list[dict[str, Any]], records: list[dict[str, Any
         bottom.scatter(xs, [r["value"] for r in records], s=9, color="grey", alpha=0.7, label="training score")
     if curve:
         bottom.step(steps, series("best_value"), where="post", color="black", linewidth=1.2, label="best so far")
-        bottom.legend(loc="lower right", fontsize=8)
+        bottom.legend(loc="upper left", fontsize=8)  # scores rise to the right: upper left stays clear
     bottom.set_xlabel("training steps")
     bottom.set_ylabel("training score")
     bottom.grid(alpha=0.3)

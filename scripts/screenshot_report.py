@@ -10,8 +10,10 @@ The argument is a run folder (the report is written into it first, with
 
 1. `--dump-dom` with console logging on stderr: the DOM it printed must contain every
    report section (so the page really rendered, not an error page), and the log must hold
-   no JavaScript console error or uncaught exception (the report has no script, so any
-   error means something injected one, e.g. unescaped text);
+   no console message at all — no JavaScript error, no uncaught exception, nothing logged.
+   The report has no script, so any console output means something injected one (e.g.
+   unescaped text). Chromium logs console.error and console.log at the same level, which
+   is why all of them count;
 2. `--screenshot`: the PNG, at `--width` x `--height` CSS pixels.
 
 Chromium is the Debian package `chromium` (`apt-get install chromium`); `--chromium` or
@@ -35,9 +37,11 @@ SECTIONS = ("summary", "curve", "tree", "parameters", "validation", "config")
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync",
          "--disable-default-apps", "--hide-scrollbars", "--mute-audio"]
-# Chromium logs console messages as `CONSOLE(line)] "text"` or `Uncaught ...`; with
-# --enable-logging=stderr, errors of the page come with one of these markers.
-_JS_ERROR = re.compile(r"Uncaught|CONSOLE\(\d+\)\].*(error|Error)|:ERROR:CONSOLE", re.MULTILINE)
+# With --enable-logging=stderr Chromium logs every console message of the page as
+# `...:INFO:CONSOLE:<line>] "<text>", source: <url>` (older builds: `CONSOLE(<line>)]`), at the
+# same level whether it came from console.log, console.error or an uncaught exception. The
+# report has no script at all, so any console line means something ran that should not have.
+_CONSOLE = re.compile(r":CONSOLE[:(]\d+|Uncaught ")
 
 
 def _chromium(explicit: str | None) -> str:
@@ -66,9 +70,10 @@ def check_page(browser: str, url: str, timeout: float) -> None:
     missing = [s for s in SECTIONS if f'id="{s}"' not in done.stdout]
     if missing:
         sys.exit(f"screenshot_report: the rendered page lacks section(s) {', '.join(missing)}; is this a bebop report?")
-    errors = [line for line in done.stderr.splitlines() if _JS_ERROR.search(line)]
-    if errors:
-        sys.exit("screenshot_report: the page logged JavaScript errors:\n" + "\n".join(errors[:20]))
+    messages = [line for line in done.stderr.splitlines() if _CONSOLE.search(line)]
+    if messages:
+        sys.exit("screenshot_report: the page ran script and logged to the console (errors included):\n"
+                 + "\n".join(messages[:20]))
 
 
 def screenshot(browser: str, url: str, out: Path, width: int, height: int, timeout: float) -> None:
