@@ -297,6 +297,8 @@ def plot_learning_curve(curve: list[dict[str, Any]], records: list[dict[str, Any
     twin = top.twinx()
     if any(not math.isnan(v) for v in reward):
         twin.step(steps, reward, where="post", color="tab:orange", linewidth=1.5, label="validation reward")
+    else:
+        twin.set_yticks([])  # a 0..1 reward scale with nothing on it would only mislead
     twin.set_ylabel("validation reward", color="tab:orange")
     top.set_title(f"bebop tune {title}".strip())
     top.grid(alpha=0.3)
@@ -387,7 +389,7 @@ def render_report(run_dir: str | Path, *, dot_binary: str = "dot") -> str:
         if tree_svg is None:
             tree_note = "The SVG drawn by Graphviz contained script and was left out; this is the tree's DOT text."
     except RenderError as exc:
-        tree_note = f"{exc}. This is the tree's DOT text; paste it into any Graphviz viewer."
+        tree_note = f"{exc}. Below is the tree's DOT text, which any Graphviz viewer draws."
     template = environment().get_template("report.html.j2")
     return template.render(
         data=data,
