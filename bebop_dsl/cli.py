@@ -54,6 +54,8 @@ def cli(ctx: click.Context, debug: bool) -> None:
       bebop check domains/robosuite.bdl tasks/lift.goal
       bebop compile domains/robosuite.bdl tasks/lift.goal -o lift.json
       bebop show lift.json
+      bebop tune lift.json --out runs/lift-0
+      bebop run runs/lift-0/tuned.json --episodes 20
     """
     ctx.ensure_object(dict)
     ctx.obj["debug"] = debug
@@ -120,23 +122,93 @@ def _count(node) -> int:
 
 @cli.command("show")
 @click.argument("tree", type=click.Path(dir_okay=False))
-@click.option("--format", "fmt", type=click.Choice(["text", "json", "dot"]), default="text", show_default=True,
-              help="text: a unicode tree with parameters and bounds; json: the validated file; dot: Graphviz.")
-def show_command(tree: str, fmt: str) -> None:
-    """Show a compiled TREE (tree.json).
+@click.option("--format", "fmt", type=click.Choice(["text", "json", "dot", "svg", "png"]), default="text", show_default=True,
+              help="text: a unicode tree with parameters and bounds; json: the validated file; dot: Graphviz source; "
+                   "svg/png: a picture (needs Graphviz's `dot`).")
+@click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write to FILE instead of stdout (needed for png).")
+@click.option("--params", "params_file", type=click.Path(dir_okay=False), help="Show these parameter values (e.g. a run's best.json).")
+@click.option("--highlight", multiple=True, metavar="NODE_ID", help="Draw this node red (e.g. the node that failed in a run).")
+def show_command(tree: str, fmt: str, output: str | None, params_file: str | None, highlight: tuple[str, ...]) -> None:
+    """Show a compiled TREE (tree.json or tuned.json).
 
     \b
     Examples:
       bebop show lift.json
-      bebop show lift.json --format dot | dot -Tpng > lift.png
+      bebop show lift.json --format svg -o lift.svg
+      bebop show lift.json --format png -o lift.png --params runs/lift-0/best.json --highlight n3
     """
     from bebop_dsl.compiler.emit import dumps
-    from bebop_dsl.show import render_dot, render_text
+    from bebop_dsl.render import RenderError, render_dot, tree_to_dot
+    from bebop_dsl.show import render_text
     from bebop_dsl.treefile import load_tree
 
     doc = load_tree(tree)
-    text = {"text": render_text, "json": dumps, "dot": render_dot}[fmt](doc)
-    click.echo(text, nl=False)
+    values = None
+    if params_file:
+        from bebop_dsl.runtime.params import ParameterValues, load_params_file
+
+        parameter_values = ParameterValues(doc["parameters"])
+        load_params_file(params_file, parameter_values)
+        values = parameter_values.values
+    known = {n["id"] for n in _nodes(doc["root"])}
+    for node_id in highlight:
+        if node_id not in known:
+            raise click.BadParameter(f"no node {node_id!r} in {tree} (ids: {', '.join(sorted(known))})", param_hint="--highlight")
+    if fmt in ("text", "json"):
+        data: str | bytes = render_text(doc) if fmt == "text" else dumps(doc)
+    else:
+        dot = tree_to_dot(doc, values=values, highlight=list(highlight) or None)
+        if fmt == "dot":
+            data = dot
+        else:
+            if fmt == "png" and not output:
+                raise click.UsageError("a PNG goes to a file: add -o FILE.png")
+            try:
+                data = render_dot(dot, fmt)
+            except RenderError as err:
+                raise click.ClickException(str(err))
+    if output:
+        with open(output, "wb") as f:
+            f.write(data if isinstance(data, bytes) else data.encode("utf-8"))
+    elif isinstance(data, bytes):
+        click.echo(data.decode("utf-8"), nl=False)
+    else:
+        click.echo(data, nl=False)
+
+
+def _nodes(node: dict):
+    yield node
+    for child in node.get("children", []):
+        yield from _nodes(child)
+
+
+@cli.command("report")
+@click.argument("run_dir", type=click.Path(file_okay=False, exists=True))
+@click.option("-o", "--output", type=click.Path(dir_okay=False), help="HTML file to write [RUN_DIR/report.html].")
+def report_command(run_dir: str, output: str | None) -> None:
+    """Write one self-contained HTML report of a tuning run.
+
+    It shows the learning curve, the tree with the best parameters, the parameters against
+    their bounds, per-seed validation outcomes, the configuration, wall time and steps.
+
+    \b
+    Example:
+      bebop report runs/lift-0 -o report.html
+    """
+    from bebop_dsl.report import write_report
+
+    path = write_report(run_dir, output or f"{run_dir}/report.html")
+    click.echo(f"wrote {path}")
+
+
+def _register_runtime_commands() -> None:
+    from bebop_dsl.cli_runtime import run_command, tune_command
+
+    cli.add_command(run_command)
+    cli.add_command(tune_command)
+
+
+_register_runtime_commands()
 
 
 def main(argv: list[str] | None = None) -> None:

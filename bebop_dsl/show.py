@@ -52,21 +52,3 @@ def render_text(doc: dict) -> str:
 
     walk(doc["root"], "", True, True)
     return "\n".join(out) + "\n"
-
-
-def render_dot(doc: dict) -> str:
-    shapes = {"sequence": "box", "sequence_memory": "box", "fallback": "octagon", "condition": "ellipse",
-              "action": "box"}
-    lines = ["digraph bebop {", "  node [fontname=\"Helvetica\"];"]
-
-    def walk(node):
-        label = SYMBOLS[node["type"]] + " " + node["label"]
-        style = ', style="rounded,filled", fillcolor="#e8f0ff"' if node["type"] == "action" else ""
-        lines.append(f"  {node['id']} [label={json.dumps(label)}, shape={shapes[node['type']]}{style}];")
-        for child in node.get("children", []):
-            lines.append(f"  {node['id']} -> {child['id']};")
-            walk(child)
-
-    walk(doc["root"])
-    lines.append("}")
-    return "\n".join(lines) + "\n"

@@ -81,7 +81,7 @@ def test_dot_is_deterministic(tree):
 def test_tree_strings_are_escaped_in_labels_and_ids(tree):
     tree["task"] = "<script>alert(1)</script>"
     tree["root"]["children"][1]["children"][0]["label"] = 'grasp "a" & <b>'
-    tree["root"]["children"][1]["children"][0]["source"]["file"] = 'dir\\x"y.bdl'
+    tree["root"]["children"][1]["children"][0]["source"].update(file='dir\\x"y.bdl', line=20)
     dot = tree_to_dot(tree)
     assert "<script>" not in dot and "&lt;script&gt;alert(1)&lt;/script&gt;" in dot
     assert "grasp &quot;a&quot; &amp; &lt;b&gt;" in dot
