@@ -1,0 +1,425 @@
+"""RobosuiteBackend: MAPLE-style primitives on robosuite 1.5.2 (docs/backend.md).
+
+One backend owns one robosuite environment for its whole life (made once, soft resets). A
+primitive call is a closed loop of atomic controller steps at `control_freq`: every step it
+reads the simulation, picks the stage of MAPLE's state machine it is in (lift, move over,
+descend, ...), and sends the OSC an absolute world goal for that stage (controller.py).
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import mujoco
+import numpy as np
+
+from bebop_dsl.runtime.backend import BackendConfigError, PrimitiveResult
+from bebop_dsl.runtime.backends.robosuite.config import BackendSettings, parse_env
+from bebop_dsl.runtime.backends.robosuite.controller import (
+    YAW_TOLERANCE, ArmCommander, binarise_gripper, wrap_half_turn, yaw_error,
+)
+from bebop_dsl.runtime.backends.robosuite.world import Entities, make_env
+
+REACH_THRESHOLD = 0.02  # m: MAPLE's reach_threshold, used by every "arrived" test
+PUSH_DELTA_SCALE = np.array([0.25, 0.25, 0.05])  # MAPLE push delta_xyz_scale (delta input in [-1, 1])
+PUSH_PRESS_DEPTH = 0.02  # m: the push stroke runs this much below its start height
+ATOMIC_MAX_MOVE = 0.05  # m per atomic step (the OSC output_max)
+ATOMIC_MAX_TURN = 0.5  # rad per atomic step
+# Measured on robosuite 1.5.2 at 10 Hz (bench/grasp_steps.py): the gripper command integrates
+# by 0.2 per step, so closing needs several steps before the pads squeeze the object.
+GRASP_SETTLE_STEPS = 0  # steps at the grasp pose with the gripper still open
+GRASP_CLOSE_STEPS = 6  # closing steps after settling
+OPEN_STEPS = 4
+
+STEP_LIMITS = {"reach": 15, "grasp": 20, "push": 20, "push_to": 20, "open": 4, "atomic": 1}
+
+_INSTABILITY_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS,
+)
+
+
+class SimulationFault(RuntimeError):
+    """The simulation became unusable during a primitive call (ends the episode)."""
+
+
+def _rz(yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def approach_stage(current, goal, lift_height, yaw_ok):
+    """MAPLE's reach state machine for one step: returns (stage, waypoint).
+
+    REACHED: within REACH_THRESHOLD of the goal (and heading ok) -> hold the goal.
+    HOVERING: above/below the goal in xy -> descend straight onto it.
+    LIFTED: at lift height -> move over the goal at lift height.
+    INIT: otherwise -> rise vertically to lift height first (clears objects on the table).
+    """
+    current, goal = np.asarray(current, float), np.asarray(goal, float)
+    if np.linalg.norm(goal - current) < REACH_THRESHOLD and yaw_ok:
+        return "REACHED", goal
+    if np.linalg.norm(goal[:2] - current[:2]) < REACH_THRESHOLD and yaw_ok:
+        return "HOVERING", goal
+    if current[2] >= lift_height - REACH_THRESHOLD:
+        return "LIFTED", np.array([goal[0], goal[1], lift_height])
+    return "INIT", np.array([current[0], current[1], lift_height])
+
+
+class RobosuiteBackend:
+    """The robosuite backend (see docs/backend.md for the contract and the primitive table)."""
+
+    name = "robosuite"
+    observables = {
+        "pos": 1, "holding": 1, "hand_empty": 0, "angle": 1, "align_cos": 1, "align_dist": 1,
+        "yaw": 1, "eef": 0,
+    }
+    primitives = {
+        "reach": ("frame", "offset"),
+        "grasp": ("object", "offset", "yaw"),
+        "push": ("object", "offset", "yaw", "delta"),
+        "push_to": ("object", "goal", "distance"),
+        "open": (),
+        "atomic": ("object", "offset", "yaw", "gripper"),
+    }
+    step_limits = STEP_LIMITS
+
+    def __init__(self, env: dict, objects: dict):
+        self.settings: BackendSettings = parse_env(env)
+        self.bindings = self._parse_objects(objects, self.settings)
+        self.env = make_env(self.settings)
+        self.env.reset()
+        self.entities = Entities(self.env, self.settings)
+        self.commander = ArmCommander(self.env, self.settings)
+        self._faulted: str | None = None
+        self._episode_steps = 0
+
+    # ------------------------------------------------------------------ setup
+    @staticmethod
+    def _parse_objects(objects: dict, settings: BackendSettings) -> dict[str, str]:
+        if not isinstance(objects, dict):
+            raise BackendConfigError("objects must be a mapping", "objects")
+        known = settings.defaults.entities
+        bindings = {}
+        for task_name, spec in objects.items():
+            key = f"objects.{task_name}"
+            if task_name == "none":
+                raise BackendConfigError("'none' is the task origin and cannot be bound", key)
+            binding = spec.get("binding") if isinstance(spec, dict) else None
+            if binding not in known:
+                raise BackendConfigError(
+                    f"{settings.name} has no entity {binding!r} for object {task_name!r} "
+                    f"(entities: {', '.join(known)})", key)
+            bindings[task_name] = binding
+        return bindings
+
+    # ------------------------------------------------------------------ episodes
+    def reset(self, seed: int) -> None:
+        """Start an episode that is a pure function of (seed, primitive calls).
+
+        robosuite 1.5 draws every random choice of an episode (object placement, the robot's
+        initial joint noise, Wipe's markers) from `env.rng`, a numpy Generator that the
+        placement samplers hold a reference to. Re-seeding it in place (not replacing it)
+        makes them all follow `seed`; `hard_reset=False` keeps the compiled model, and
+        MuJoCo's mj_resetData clears warm starts, warnings and contacts.
+        """
+        self.env.rng.bit_generator.state = np.random.default_rng(int(seed)).bit_generator.state
+        self.env.reset()
+        self.entities.refresh_ids()
+        self._faulted = None
+        self._episode_steps = 0
+
+    def close(self) -> None:
+        self.env.close()
+
+    def success(self) -> bool:
+        return bool(self.env._check_success())
+
+    # ------------------------------------------------------------------ observables
+    def _entity(self, obj: str) -> str:
+        try:
+            return self.bindings[obj]
+        except KeyError:
+            raise KeyError(f"unknown object {obj!r} (task objects: {', '.join(self.bindings)}, none)") from None
+
+    def _pos(self, obj: str) -> np.ndarray:
+        if obj == "none":
+            return self.settings.origin.copy()
+        return self.entities.pos(self._entity(obj))
+
+    def _yaw(self, obj: str) -> float:
+        return 0.0 if obj == "none" else self.entities.yaw(self._entity(obj))
+
+    def _held_entity(self) -> str | None:
+        for entity in self.entities.names:
+            if self.entities.graspable(entity) and self.entities.holding(entity):
+                return entity
+        return None
+
+    def observe(self, name: str, *args):
+        if name not in self.observables:
+            raise KeyError(f"unknown observable {name!r} (known: {', '.join(self.observables)})")
+        if len(args) != self.observables[name]:
+            raise TypeError(f"{name} takes {self.observables[name]} argument(s), got {len(args)}")
+        if name == "pos":
+            return self._pos(args[0])
+        if name == "eef":
+            return self.commander.eef_pos()
+        if name == "yaw":
+            return self._yaw(args[0])
+        if name == "holding":
+            return args[0] != "none" and self.entities.holding(self._entity(args[0]))
+        if name == "hand_empty":
+            return self._held_entity() is None
+        if name == "angle":
+            return self.entities.angle(self._entity(args[0]))
+        if self.settings.name != "PegInHole" or self._entity(args[0]) != "peg":
+            raise KeyError(f"{name} is defined for PegInHole's peg only")
+        cos, dist, _ = self.entities.alignment()
+        return cos if name == "align_cos" else dist
+
+    # ------------------------------------------------------------------ stepping
+    def build_action(self, goal_pos, yaw: float, gripper: float) -> np.ndarray:
+        """The raw robosuite action for an absolute goal (exposed for raw-loop benchmarks)."""
+        return self.commander.action(goal_pos, yaw, gripper)
+
+    def _check_sim(self):
+        data = self.env.sim.data._data
+        for w in _INSTABILITY_WARNINGS:
+            if data.warning[w].number > 0:
+                raise SimulationFault(f"MuJoCo instability: {mujoco.mjtWarning(w).name} "
+                                      f"at time {data.time:.3f}")
+        if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
+            raise SimulationFault("non-finite simulation state (NaN/inf in qpos or qvel)")
+
+    def _step(self, result: PrimitiveResult, goal_pos, yaw: float, gripper: float):
+        action = self.commander.action(goal_pos, yaw, gripper)
+        if not np.all(np.isfinite(action)):
+            raise SimulationFault("non-finite controller goal (the state it was computed from is corrupt)")
+        try:
+            _, reward, _, _ = self.env.step(action)
+        except Exception as exc:  # robosuite/MuJoCo raising mid-step: the episode is over
+            raise SimulationFault(f"exception in env.step: {type(exc).__name__}: {exc}") from exc
+        result.steps += 1
+        self._episode_steps += 1
+        self._check_sim()
+        if not math.isfinite(reward):
+            raise SimulationFault(f"non-finite reward {reward!r}")
+        result.rewards.append(float(reward))
+
+    def inject_fault(self, kind: str = "nan_qvel") -> None:
+        """Test hook: corrupt the live simulation so the next step faults.
+
+        "nan_qvel" writes NaN into every joint velocity (MuJoCo flags mjWARN_BADQVEL on the next
+        step); "explode" sets a huge joint velocity (divergence). Only the next reset() repairs it.
+        """
+        data = self.env.sim.data._data
+        if kind == "nan_qvel":
+            data.qvel[:] = np.nan
+        elif kind == "explode":
+            data.qvel[:] = 1e12
+        else:
+            raise ValueError(f"unknown fault kind {kind!r}")
+
+    # ------------------------------------------------------------------ primitives
+    def run_primitive(self, name: str, inputs: dict, max_steps: int) -> PrimitiveResult:
+        if name not in self.primitives:
+            raise KeyError(f"unknown primitive {name!r} (known: {', '.join(self.primitives)})")
+        missing = [k for k in self.primitives[name] if k not in inputs]
+        if missing:
+            raise KeyError(f"{name} needs inputs {missing}")
+        limit = max(0, min(int(max_steps), STEP_LIMITS[name]))
+        result = PrimitiveResult(steps=0)
+        if self._faulted:
+            result.fault = f"backend is faulted since an earlier call ({self._faulted}); reset() first"
+            return result
+        try:
+            getattr(self, f"_run_{name}")(inputs, limit, result)
+        except SimulationFault as fault:
+            result.fault = str(fault)
+            result.completed = False
+            self._faulted = result.fault
+        except (FloatingPointError, ValueError, mujoco.FatalError) as exc:
+            result.fault = f"{type(exc).__name__}: {exc}"
+            result.completed = False
+            self._faulted = result.fault
+        return result
+
+    def _reach_target(self, frame: str, offset) -> np.ndarray:
+        target = self._pos(frame) + _rz(self._yaw(frame)) @ np.asarray(offset, float)
+        lo, hi = self.settings.bounds
+        return np.clip(target, lo, hi)
+
+    def _grasp_pose(self, obj: str, offset, yaw: float):
+        lo, hi = self.settings.grasp_bounds
+        target = np.clip(self._pos(obj) + np.asarray(offset, float), lo, hi)
+        goal_yaw = wrap_half_turn(self._yaw(obj) + float(yaw)) if self.commander.uses_yaw else 0.0
+        return target, goal_yaw
+
+    def _yaw_ok(self, goal_yaw: float) -> bool:
+        if not self.commander.uses_yaw:
+            return True
+        return abs(yaw_error(goal_yaw, self.commander.eef_yaw())) <= YAW_TOLERANCE
+
+    def _run_reach(self, inputs, limit, result):
+        """Lift, move over, descend. A held object (not the gripper) is brought to the target."""
+        target = self._reach_target(inputs["frame"], inputs["offset"])
+        result.target = target
+        held = self._held_entity()
+        # Carry vector from the object to the gripper, frozen at the start of the call so the
+        # goal does not chase the object's sway in the fingers.
+        carry = self.commander.eef_pos() - self.entities.pos(held) if held else np.zeros(3)
+        yaw = self.commander.eef_yaw()  # MAPLE's reach keeps the heading it starts with
+        gripper = 1.0 if held else 0.0  # keep squeezing a held object; otherwise leave as is
+        while result.steps < limit:
+            current = self.entities.pos(held) if held else self.commander.eef_pos()
+            stage, waypoint = approach_stage(current, target, self.settings.lift_height, True)
+            self._step(result, waypoint + carry, yaw, gripper)
+            if stage == "REACHED":  # MAPLE tests the stage set at the start of the step
+                result.completed = True
+                return
+
+    def _run_grasp(self, inputs, limit, result):
+        """Approach open, settle, close. Heading relative to the object's heading."""
+        target, goal_yaw = self._grasp_pose(inputs["object"], inputs["offset"], inputs["yaw"])
+        result.target = target
+        lift = self.settings.lift_height
+        arrived, settled, closed = False, 0, 0
+        while result.steps < limit:
+            if not arrived:
+                # The heading turns during the whole approach (the OSC decouples it from
+                # position), so it is normally right by the time the gripper descends.
+                stage, waypoint = approach_stage(
+                    self.commander.eef_pos(), target, lift, self._yaw_ok(goal_yaw))
+                arrived = stage == "REACHED"
+                if not arrived:
+                    self._step(result, waypoint, goal_yaw, -1.0)
+                    continue
+            if settled < GRASP_SETTLE_STEPS:  # let the arm stop before the fingers move
+                settled += 1
+                self._step(result, target, goal_yaw, -1.0)
+                continue
+            closed += 1
+            self._step(result, target, goal_yaw, 1.0)
+            if closed >= GRASP_CLOSE_STEPS:
+                result.completed = True
+                return
+
+    def _push_stroke(self, result, limit, start, end, goal_yaw):
+        """Approach `start` with the gripper closed, then stroke to `end` (MAPLE push)."""
+        lift = self.settings.lift_height
+        pushing = False
+        while result.steps < limit:
+            eef = self.commander.eef_pos()
+            if not pushing:
+                stage, waypoint = approach_stage(eef, start, lift, self._yaw_ok(goal_yaw))
+                pushing = stage == "REACHED"
+            if pushing:
+                done = np.linalg.norm(eef[:2] - end[:2]) < REACH_THRESHOLD
+                self._step(result, end, goal_yaw, 1.0)
+                if done:
+                    result.completed = True
+                    return
+            else:
+                self._step(result, waypoint, goal_yaw, 1.0)
+
+    def _run_push(self, inputs, limit, result):
+        lo, hi = self.settings.push_bounds
+        obj = inputs["object"]
+        start = np.clip(self._pos(obj) + np.asarray(inputs["offset"], float), lo, hi)
+        delta = np.clip(np.asarray(inputs["delta"], float), -1.0, 1.0) * PUSH_DELTA_SCALE
+        end = np.clip(start + delta, lo, hi) - np.array([0.0, 0.0, PUSH_PRESS_DEPTH])
+        goal_yaw = wrap_half_turn(self._yaw(obj) + float(inputs["yaw"])) if self.commander.uses_yaw else 0.0
+        result.target = start
+        self._push_stroke(result, limit, start, end, goal_yaw)
+
+    def _run_push_to(self, inputs, limit, result):
+        """Push `object` toward origin + goal: start distance/2 behind it, stroke up to distance."""
+        lo, hi = self.settings.push_bounds
+        obj_pos = self._pos(inputs["object"])
+        goal = self.settings.origin + np.asarray(inputs["goal"], float)
+        distance = max(0.0, float(inputs["distance"]))
+        to_goal = goal[:2] - obj_pos[:2]
+        gap = float(np.linalg.norm(to_goal))
+        if gap < 1e-6 or distance == 0.0:
+            result.target = obj_pos
+            result.completed = True
+            return
+        direction = np.append(to_goal / gap, 0.0)
+        start = np.clip(obj_pos - direction * distance / 2, lo, hi)
+        travel = min(distance, float(np.linalg.norm(goal[:2] - start[:2])))
+        end = np.clip(start + direction * travel, lo, hi)
+        result.target = start
+        # Fingers across the stroke: a closed gripper pushes with its widest face.
+        heading = math.atan2(direction[1], direction[0])
+        goal_yaw = wrap_half_turn(heading) if self.commander.uses_yaw else 0.0
+        self._push_stroke(result, limit, start, end, goal_yaw)
+
+    def _run_open(self, inputs, limit, result):
+        hold, yaw = self.commander.eef_pos(), self.commander.eef_yaw()
+        result.target = hold
+        while result.steps < min(limit, OPEN_STEPS):
+            self._step(result, hold, yaw, -1.0)
+        result.completed = result.steps >= OPEN_STEPS
+
+    def _atomic_goal(self, inputs):
+        lo, hi = self.settings.bounds
+        target = np.clip(self.settings.origin + np.asarray(inputs["offset"], float), lo, hi)
+        thing = self._pos(inputs["object"])
+        return target, thing, float(inputs["yaw"])
+
+    def _run_atomic(self, inputs, limit, result):
+        """One step moving the object toward origin + offset; yaw is the gripper heading goal."""
+        target, thing, goal_yaw = self._atomic_goal(inputs)
+        result.target = target
+        if limit < 1:
+            return
+        eef, eef_yaw = self.commander.eef_pos(), self.commander.eef_yaw()
+        move = np.clip(target - thing, -ATOMIC_MAX_MOVE, ATOMIC_MAX_MOVE)
+        turn = np.clip(yaw_error(goal_yaw, eef_yaw), -ATOMIC_MAX_TURN, ATOMIC_MAX_TURN)
+        self._step(result, eef + move, eef_yaw + turn, binarise_gripper(inputs["gripper"]))
+        result.completed = True
+
+    # ------------------------------------------------------------------ completion tests
+    def primitive_done(self, name: str, inputs: dict, calls: int) -> bool:
+        if name in ("push", "push_to"):
+            return calls >= 1
+        if name == "open":
+            return self.commander.gripper_command_state() <= -0.99 or self.commander.gripper_dof == 0
+        if name == "reach":
+            target = self._reach_target(inputs["frame"], inputs["offset"])
+            held = self._held_entity()
+            current = self.entities.pos(held) if held else self.commander.eef_pos()
+            return bool(np.linalg.norm(current - target) < REACH_THRESHOLD)
+        if name == "grasp":
+            target, goal_yaw = self._grasp_pose(inputs["object"], inputs["offset"], inputs["yaw"])
+            return bool(
+                np.linalg.norm(self.commander.eef_pos() - target) < REACH_THRESHOLD
+                and self._yaw_ok(goal_yaw)
+                and self.commander.gripper_command_state() > 0.0
+                and self.observe("holding", inputs["object"]))
+        if name == "atomic":
+            target, thing, goal_yaw = self._atomic_goal(inputs)
+            return bool(np.linalg.norm(thing - target) < REACH_THRESHOLD
+                        and abs(yaw_error(goal_yaw, self.commander.eef_yaw())) <= YAW_TOLERANCE)
+        raise KeyError(f"unknown primitive {name!r}")
+
+
+def raw_step_rate(env_cfg: dict, n_steps: int = 200, objects: dict | None = None, seed: int = 0) -> dict:
+    """Baseline for bench/runtime_overhead.py: a bare env.step loop, same env, controller, settings.
+
+    Holds the gripper at its reset pose (the cheapest meaningful action) and times `n_steps`
+    env.step calls after one warm-up step (numba JIT). Returns steps/s and ms/step.
+    """
+    backend = RobosuiteBackend(env_cfg, objects or {})
+    try:
+        backend.reset(seed)
+        action = backend.build_action(backend.commander.eef_pos(), backend.commander.eef_yaw(), 0.0)
+        backend.env.step(action)
+        t0 = time.perf_counter()
+        for _ in range(n_steps):
+            backend.env.step(action)
+        elapsed = time.perf_counter() - t0
+    finally:
+        backend.close()
+    return {"steps": n_steps, "seconds": elapsed, "steps_per_s": n_steps / elapsed,
+            "ms_per_step": 1000 * elapsed / n_steps}
