@@ -121,6 +121,8 @@ class Entities:
             if len(self.env.wiped_markers) >= len(self.env.model.mujoco_arena.markers):
                 return np.asarray(self.settings.table_offset, float).copy()
             return np.asarray(centroid, float).copy()
+        if entity == "peg":  # MAPLE's peg position is the centre of the main box
+            return self.env.peg_center
         if entity in self._sites:
             return np.array(data.site_xpos[self._sites[entity]])
         return np.array(data.body_xpos[self._bodies[entity]])
