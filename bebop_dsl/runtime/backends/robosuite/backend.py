@@ -201,9 +201,13 @@ class RobosuiteBackend:
             raise SimulationFault(f"exception in env.step: {type(exc).__name__}: {exc}") from exc
         result.steps += 1
         self._episode_steps += 1
-        self._check_sim()
-        if not math.isfinite(reward):
-            raise SimulationFault(f"non-finite reward {reward!r}")
+        try:
+            self._check_sim()
+            if not math.isfinite(reward):
+                raise SimulationFault(f"non-finite reward {reward!r}")
+        except SimulationFault:
+            result.rewards.append(0.0)  # keep len(rewards) == steps; the episode is failed anyway
+            raise
         result.rewards.append(float(reward))
 
     def inject_fault(self, kind: str = "nan_qvel") -> None:

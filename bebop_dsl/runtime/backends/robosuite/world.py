@@ -12,6 +12,9 @@ import numpy as np
 from bebop_dsl.runtime.backends.robosuite.config import BackendSettings
 
 
+MODEL_SEED = 0
+
+
 def arm_controller_config():
     """The composite controller config: BASIC with an OSC_POSE arm taking absolute world targets.
 
@@ -46,6 +49,10 @@ def make_env(settings: BackendSettings):
         has_offscreen_renderer=False, use_camera_obs=False, use_object_obs=True,
         hard_reset=False, reward_shaping=True, ignore_done=True, control_freq=settings.control_freq,
         horizon=settings.horizon, reward_scale=settings.reward_scale,
+        # The model is built once (soft resets), and building it draws from env.rng too (Lift's
+        # cube size, Wipe's table friction): a fixed construction seed makes the scene the
+        # same in every process. reset(seed) re-seeds the same generator per episode.
+        seed=MODEL_SEED,
     )
     kwargs.update(d.extra_kwargs)
     if settings.name == "Wipe":
@@ -91,7 +98,7 @@ class Entities:
         elif name == "Door":
             self._bodies["door"] = env.object_body_ids["door"]
             self._sites["handle"] = env.door_handle_site_id
-            self._geoms["handle"] = list(env.door.important_geoms["handle"])
+            self._geoms["handle"] = [g for g in env.door.contact_geoms if g.endswith(("handle", "handle_base"))]
             self._geoms["door"] = env.door
         elif name == "PickPlaceCan":
             can = env.objects[env.object_id]
