@@ -71,6 +71,12 @@ def make_env(settings: BackendSettings):
     return suite.make(d.robosuite_name, **kwargs)
 
 
+# Rotational symmetry order about the vertical axis (0: round, no heading). Entities not
+# listed have none (order 1): door, handle, round_nut (its handle), peg (tip vs. body), hole, bin.
+YAW_SYMMETRY = {"cube": 4, "cubeA": 4, "cubeB": 4, "can": 0, "spam": 2, "jello": 2, "centroid": 0,
+                "round_peg": 0}
+
+
 def _yaw_of_matrix(mat: np.ndarray) -> float:
     """Heading of a body: the angle of its x axis projected on the world xy plane."""
     return float(np.arctan2(mat[1, 0], mat[0, 0]))
@@ -135,9 +141,18 @@ class Entities:
         return np.array(data.body_xpos[self._bodies[entity]])
 
     def yaw(self, entity: str) -> float:
-        if entity in self._bodies:
-            return _yaw_of_matrix(np.asarray(self.env.sim.data.body_xmat[self._bodies[entity]]).reshape(3, 3))
-        return 0.0
+        """Heading of the entity, modulo its rotational symmetry about z (YAW_SYMMETRY).
+
+        A cube looks the same every quarter turn, so its heading is reported in [-pi/4, pi/4):
+        a grasp yaw relative to it then means the same physical grasp whatever the sampled
+        orientation. A can has no heading (0).
+        """
+        order = YAW_SYMMETRY.get(entity, 1)
+        if order == 0 or entity not in self._bodies:
+            return 0.0
+        heading = _yaw_of_matrix(np.asarray(self.env.sim.data.body_xmat[self._bodies[entity]]).reshape(3, 3))
+        period = 2 * np.pi / order
+        return float((heading + period / 2) % period - period / 2)
 
     def graspable(self, entity: str) -> bool:
         return entity in self._geoms
