@@ -28,7 +28,7 @@ ATOMIC_MAX_TURN = 0.5  # rad per atomic step
 # Measured on robosuite 1.5.2 at 10 Hz (bench/grasp_steps.py): the gripper command integrates
 # by 0.2 per step, so closing needs several steps before the pads squeeze the object.
 GRASP_SETTLE_STEPS = 0  # steps at the grasp pose with the gripper still open
-GRASP_CLOSE_STEPS = 6  # closing steps: the pads first touch the Lift cube on the 6th (-1 -> +0.2)
+GRASP_CLOSE_STEPS = 7  # closing steps: the pads first touch the Lift cube on the 6th (-1 -> +0.2)
 OPEN_STEPS = 4
 
 STEP_LIMITS = {"reach": 15, "grasp": 20, "push": 20, "push_to": 20, "open": 4, "atomic": 1}
@@ -253,9 +253,15 @@ class RobosuiteBackend:
         lo, hi = self.settings.bounds
         return np.clip(target, lo, hi)
 
-    def _grasp_pose(self, obj: str, offset, yaw: float):
-        lo, hi = self.settings.grasp_bounds
-        target = np.clip(self._pos(obj) + np.asarray(offset, float), lo, hi)
+    def _grasp_pose(self, obj: str, offset, yaw: float, clip: bool = True):
+        """Where a grasp of `obj` puts the gripper, and the gripper heading.
+
+        The call clips the aim into grasp_bounds (the afforded region, MAPLE); the completion
+        test does not (`clip=False`), since once lifted the object is legitimately above it.
+        """
+        target = self._pos(obj) + np.asarray(offset, float)
+        if clip:
+            target = np.clip(target, *self.settings.grasp_bounds)
         goal_yaw = wrap_half_turn(self._yaw(obj) + float(yaw)) if self.commander.uses_yaw else 0.0
         return target, goal_yaw
 
@@ -273,7 +279,7 @@ class RobosuiteBackend:
         # goal does not chase the object's sway in the fingers.
         carry = self.commander.eef_pos() - self.entities.pos(held) if held else np.zeros(3)
         yaw = self.commander.eef_yaw()  # MAPLE's reach keeps the heading it starts with
-        gripper = 1.0 if held else 0.0  # keep squeezing a held object; otherwise leave as is
+        gripper = 0.0  # hold the gripper command: squeezing harder would make open (4 steps) too short
         while result.steps < limit:
             current = self.entities.pos(held) if held else self.commander.eef_pos()
             stage, waypoint = approach_stage(current, target, self.settings.lift_height, True)
@@ -395,7 +401,7 @@ class RobosuiteBackend:
             current = self.entities.pos(held) if held else self.commander.eef_pos()
             return bool(np.linalg.norm(current - target) < REACH_THRESHOLD)
         if name == "grasp":
-            target, goal_yaw = self._grasp_pose(inputs["object"], inputs["offset"], inputs["yaw"])
+            target, goal_yaw = self._grasp_pose(inputs["object"], inputs["offset"], inputs["yaw"], clip=False)
             return bool(
                 np.linalg.norm(self.commander.eef_pos() - target) < REACH_THRESHOLD
                 and self._yaw_ok(goal_yaw)

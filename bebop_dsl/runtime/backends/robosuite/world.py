@@ -68,7 +68,24 @@ def make_env(settings: BackendSettings):
         kwargs["task_config"] = task_config
     elif settings.table_offset is not None:
         kwargs["table_offset"] = tuple(settings.table_offset)
-    return suite.make(d.robosuite_name, **kwargs)
+    env = suite.make(d.robosuite_name, **kwargs)
+    if settings.name == "PickPlaceCan":
+        _move_bins(env)
+    return env
+
+
+def _move_bins(env):
+    """Put the two bins where the env's logic thinks they are.
+
+    robosuite 1.5's PickPlace accepts bin1_pos/bin2_pos and uses them for sampling, rewards and
+    the success test, but BinsArena leaves the bin bodies at their xml positions (x = 0.1).
+    MAPLE's bins are at x = 0, so the compiled model's bin bodies are moved to match (the
+    model is built once; soft resets keep the change).
+    """
+    model = env.sim.model
+    for body, pos in (("bin1", env.bin1_pos), ("bin2", env.bin2_pos)):
+        model.body_pos[model.body_name2id(body)] = np.asarray(pos, float)
+    env.sim.forward()
 
 
 # Rotational symmetry order about the vertical axis (0: round, no heading). Entities not
