@@ -28,7 +28,7 @@ ATOMIC_MAX_TURN = 0.5  # rad per atomic step
 # Measured on robosuite 1.5.2 at 10 Hz (bench/grasp_steps.py): the gripper command integrates
 # by 0.2 per step, so closing needs several steps before the pads squeeze the object.
 GRASP_SETTLE_STEPS = 0  # steps at the grasp pose with the gripper still open
-GRASP_CLOSE_STEPS = 7  # closing steps: the pads first touch the Lift cube on the 6th (-1 -> +0.2)
+GRASP_CLOSE_STEPS = 6  # closing steps: the pads first touch the Lift cube on the 6th (-1 -> +0.2)
 OPEN_STEPS = 4
 
 STEP_LIMITS = {"reach": 15, "grasp": 20, "push": 20, "push_to": 20, "open": 4, "atomic": 1}
@@ -394,7 +394,11 @@ class RobosuiteBackend:
         if name in ("push", "push_to"):
             return calls >= 1
         if name == "open":
-            return self.commander.gripper_command_state() <= -0.99 or self.commander.gripper_dof == 0
+            # Open = the fingers are being driven apart (integrated command below neutral) and
+            # hold nothing. "Fully open" would take 10 steps from closed, more than open's 4.
+            if self.commander.gripper_dof == 0:
+                return True
+            return self.commander.gripper_command_state() < 0.0 and self._held_entity() is None
         if name == "reach":
             target = self._reach_target(inputs["frame"], inputs["offset"])
             held = self._held_entity()
