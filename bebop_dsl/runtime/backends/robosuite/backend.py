@@ -359,9 +359,9 @@ class RobosuiteBackend:
         travel = min(distance, float(np.linalg.norm(goal[:2] - start[:2])))
         end = np.clip(start + direction * travel, lo, hi)
         result.target = start
-        # Fingers across the stroke: a closed gripper pushes with its widest face.
-        heading = math.atan2(direction[1], direction[0])
-        goal_yaw = wrap_half_turn(heading) if self.commander.uses_yaw else 0.0
+        # Keep the heading the gripper has: turning the wrist costs steps, and a closed
+        # gripper pushes a box with either face.
+        goal_yaw = wrap_half_turn(self.commander.eef_yaw()) if self.commander.uses_yaw else 0.0
         self._push_stroke(result, limit, start, end, goal_yaw)
 
     def _run_open(self, inputs, limit, result):

@@ -1,0 +1,229 @@
+"""The robosuite backend on the real simulator (robosuite 1.5.2 + MuJoCo), short episodes.
+
+One Lift backend is shared by the module (making an env costs seconds); every test starts
+with its own reset(seed), so the tests do not depend on each other's order.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+from bebop_dsl.runtime.backend import Backend, BackendConfigError
+from bebop_dsl.runtime.backends.robosuite import STEP_LIMITS, RobosuiteBackend, raw_step_rate
+
+pytestmark = pytest.mark.sim
+
+LIFT_ENV = {"name": "Lift", "horizon": 150, "origin": [0.0, 0.0, 0.8]}
+LIFT_OBJECTS = {"cube": {"binding": "cube", "tags": ["graspable"]}}
+ZERO = np.zeros(3)
+GRASP_CUBE = {"object": "cube", "offset": ZERO, "yaw": 0.0}
+
+
+@pytest.fixture(scope="module")
+def lift():
+    backend = RobosuiteBackend(LIFT_ENV, LIFT_OBJECTS)
+    yield backend
+    backend.close()
+
+
+def test_satisfies_backend_protocol(lift):
+    assert isinstance(lift, Backend)
+    assert set(lift.primitives) == {"reach", "grasp", "push", "push_to", "open", "atomic"}
+    assert lift.observables["pos"] == 1 and lift.observables["hand_empty"] == 0
+
+
+@pytest.mark.parametrize("env, key", [
+    ({"name": "Lift", "lift_heigth": 0.9}, "env.lift_heigth"),
+    ({"name": "Lifft"}, "env.name"),
+    ({"name": "Lift", "table_offset": [0, 0, 0.8]}, "env.table_offset"),  # Lift's table is fixed
+    ({"name": "Lift", "controller": "OSC_POSE"}, "env.controller"),
+    ({"name": "Lift", "bounds": [[0, 0, 1], [0, 0, 0.5]]}, "env.bounds"),
+    ({"name": "Lift", "origin": [0, 0]}, "env.origin"),
+    ({"name": "Lift", "horizon": -3}, "env.horizon"),
+])
+def test_bad_env_config_names_the_key(env, key):
+    with pytest.raises(BackendConfigError) as err:
+        RobosuiteBackend(env, LIFT_OBJECTS)
+    assert err.value.key == key
+
+
+def test_unknown_binding_names_the_object():
+    with pytest.raises(BackendConfigError) as err:
+        RobosuiteBackend(LIFT_ENV, {"box": {"binding": "can", "tags": []}})
+    assert err.value.key == "objects.box"
+
+
+def test_observables_on_reset(lift):
+    lift.reset(1)
+    assert np.allclose(lift.observe("pos", "none"), [0.0, 0.0, 0.8])
+    cube = lift.observe("pos", "cube")
+    assert cube.shape == (3,) and abs(cube[0]) < 0.05 and 0.80 < cube[2] < 0.85
+    assert lift.observe("hand_empty") is True and lift.observe("holding", "cube") is False
+    assert -np.pi / 4 <= lift.observe("yaw", "cube") < np.pi / 4  # a cube's heading mod 90°
+    assert lift.observe("eef")[2] > 0.95  # the Panda starts above the table
+    assert lift.success() is False
+
+
+def test_reach_brings_gripper_to_frame_offset(lift):
+    lift.reset(2)
+    inputs = {"frame": "none", "offset": np.array([0.05, -0.05, 0.15])}
+    result = lift.run_primitive("reach", inputs, 150)
+    assert result.fault is None and result.completed
+    assert 1 <= result.steps <= STEP_LIMITS["reach"] and len(result.rewards) == result.steps
+    np.testing.assert_allclose(result.target, [0.05, -0.05, 0.95])
+    assert np.linalg.norm(lift.observe("eef") - result.target) < 0.03
+    assert lift.primitive_done("reach", inputs, 1)
+    assert not lift.primitive_done("reach", {"frame": "none", "offset": np.array([0.1, 0.1, 0.1])}, 1)
+
+
+def test_reach_frame_offset_is_in_the_frame_heading(lift):
+    lift.reset(3)
+    inputs = {"frame": "cube", "offset": np.array([0.05, 0.0, 0.1])}
+    yaw, cube = lift.observe("yaw", "cube"), lift.observe("pos", "cube")
+    result = lift.run_primitive("reach", inputs, 150)
+    expected = cube + np.array([0.05 * np.cos(yaw), 0.05 * np.sin(yaw), 0.1])
+    np.testing.assert_allclose(result.target, expected, atol=1e-3)
+
+
+def test_primitives_never_exceed_max_steps(lift):
+    lift.reset(4)
+    result = lift.run_primitive("reach", {"frame": "none", "offset": np.array([0.1, 0.2, 0.1])}, 3)
+    assert result.steps == 3 and not result.completed and len(result.rewards) == 3
+    result = lift.run_primitive("grasp", GRASP_CUBE, 0)
+    assert result.steps == 0 and not result.completed
+
+
+def test_grasp_then_reach_lifts_the_cube(lift):
+    lift.reset(1337)
+    grasp = lift.run_primitive("grasp", GRASP_CUBE, 150)
+    assert grasp.fault is None and grasp.completed and grasp.steps <= STEP_LIMITS["grasp"]
+    assert lift.observe("holding", "cube") and not lift.observe("hand_empty")
+    assert lift.primitive_done("grasp", GRASP_CUBE, 1)
+    z_before = lift.observe("pos", "cube")[2]
+    reach = {"frame": "none", "offset": np.array([0.0, 0.0, 0.1])}
+    result = lift.run_primitive("reach", reach, 150)
+    assert result.completed
+    cube = lift.observe("pos", "cube")
+    assert cube[2] - z_before > 0.05
+    # the held cube, not the gripper, is what reached the target
+    assert np.linalg.norm(cube - result.target) < 0.03
+    assert lift.primitive_done("reach", reach, 1) and lift.primitive_done("grasp", GRASP_CUBE, 1)
+    assert lift.success()
+    # dense shaped reward, reward_scale 5: lifting pays the maximum
+    assert max(result.rewards) == pytest.approx(5.0)
+
+
+def test_open_releases_the_cube(lift):
+    lift.reset(1338)
+    lift.run_primitive("grasp", GRASP_CUBE, 150)
+    lift.run_primitive("reach", {"frame": "none", "offset": np.array([0.0, 0.0, 0.05])}, 150)
+    assert not lift.primitive_done("open", {}, 0)
+    result = lift.run_primitive("open", {}, 150)
+    assert result.steps == STEP_LIMITS["open"] == 4 and result.completed
+    assert lift.observe("hand_empty") and lift.primitive_done("open", {}, 1)
+
+
+def test_push_moves_the_cube_along_delta(lift):
+    lift.reset(5)
+    before = lift.observe("pos", "cube")
+    inputs = {"object": "cube", "offset": np.array([-0.06, 0.0, 0.0]), "yaw": 0.0,
+              "delta": np.array([0.6, 0.0, 0.0])}  # x 0.6 * 0.25 = 0.15 m stroke
+    assert not lift.primitive_done("push", inputs, 0)
+    result = lift.run_primitive("push", inputs, 150)
+    assert result.fault is None and result.steps <= STEP_LIMITS["push"]
+    np.testing.assert_allclose(result.target, before + [-0.06, 0, 0], atol=1e-9)
+    moved = lift.observe("pos", "cube") - before
+    assert moved[0] > 0.03 and abs(moved[1]) < 0.03
+    assert lift.primitive_done("push", inputs, 1)
+
+
+def test_push_to_moves_the_cube_toward_the_goal(lift):
+    lift.reset(6)
+    goal = np.array([0.0, 0.12, 0.0])
+    before = np.linalg.norm(lift.observe("pos", "cube")[:2] - goal[:2])
+    result = lift.run_primitive("push_to", {"object": "cube", "goal": goal, "distance": 0.15}, 150)
+    assert result.fault is None and result.steps <= STEP_LIMITS["push_to"]
+    after = np.linalg.norm(lift.observe("pos", "cube")[:2] - goal[:2])
+    assert after < before - 0.03
+    # it started behind the cube, on the side away from the goal
+    assert result.target[1] < lift.observe("pos", "cube")[1]
+
+
+def test_atomic_takes_one_bounded_step_toward_the_target(lift):
+    lift.reset(7)
+    inputs = {"object": "cube", "offset": np.array([0.0, 0.0, 0.3]), "yaw": 0.0, "gripper": -1.0}
+    eef = lift.observe("eef")
+    result = lift.run_primitive("atomic", inputs, 150)
+    assert result.steps == 1 and result.completed and len(result.rewards) == 1
+    moved = lift.observe("eef") - eef
+    assert np.linalg.norm(moved) < 0.08  # one step of at most 0.05 m per axis goal move
+    assert not lift.primitive_done("atomic", inputs, 1)
+
+
+def test_atomic_calls_converge_on_the_target(lift):
+    lift.reset(8)
+    inputs = {"object": "cube", "offset": np.array([0.0, 0.0, 0.1]), "yaw": 0.0, "gripper": 1.0}
+    lift.run_primitive("grasp", GRASP_CUBE, 150)
+    for _ in range(12):
+        lift.run_primitive("atomic", inputs, 150)
+    assert lift.observe("pos", "cube")[2] > 0.86  # the held cube was carried up
+    assert lift.success()
+
+
+def _episode_digest(backend, seed):
+    backend.reset(seed)
+    rewards = []
+    for name, inputs in (("grasp", {"object": "cube", "offset": np.array([0.0, 0.01, 0.0]), "yaw": 0.2}),
+                         ("reach", {"frame": "none", "offset": np.array([0.02, 0.0, 0.1])})):
+        rewards += backend.run_primitive(name, inputs, 150).rewards
+    data = backend.env.sim.data
+    h = hashlib.sha256()
+    for arr in (data.qpos, data.qvel, np.array(rewards)):
+        h.update(np.ascontiguousarray(arr).tobytes())
+    return h.hexdigest()
+
+
+def test_episode_is_a_pure_function_of_seed_and_calls(lift):
+    first = _episode_digest(lift, 11)
+    _episode_digest(lift, 12)  # a different episode in between
+    assert _episode_digest(lift, 11) == first
+    assert _episode_digest(lift, 12) != first
+
+
+def test_episode_is_identical_in_a_new_process(lift):
+    here = _episode_digest(lift, 21)
+    script = textwrap.dedent(f"""
+        import numpy as np
+        from bebop_dsl.runtime.backends.robosuite import RobosuiteBackend
+        from tests.test_robosuite_backend import _episode_digest, LIFT_ENV, LIFT_OBJECTS
+        print("DIGEST", _episode_digest(RobosuiteBackend(LIFT_ENV, LIFT_OBJECTS), 21))
+    """)
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    env = dict(os.environ, PYTHONPATH=root)
+    out = subprocess.run([sys.executable, "-c", script], cwd=root, env=env, capture_output=True,
+                         text=True, timeout=120)
+    digests = [line.split()[1] for line in out.stdout.splitlines() if line.startswith("DIGEST")]
+    assert digests == [here], out.stderr[-2000:]
+
+
+def test_injected_fault_ends_the_call_and_reset_recovers(lift):
+    clean = _episode_digest(lift, 31)
+    lift.reset(31)
+    lift.inject_fault("nan_qvel")
+    result = lift.run_primitive("reach", {"frame": "none", "offset": np.array([0.0, 0.0, 0.1])}, 150)
+    assert result.fault is not None and "BADQVEL" in result.fault
+    assert not result.completed and result.steps == 1 and len(result.rewards) == 1
+    later = lift.run_primitive("open", {}, 150)
+    assert later.fault is not None and later.steps == 0  # stays failed until reset
+    assert _episode_digest(lift, 31) == clean  # and the next episode is unaffected
+
+
+def test_raw_step_rate_baseline():
+    stats = raw_step_rate(LIFT_ENV, n_steps=20)
+    assert stats["steps"] == 20 and stats["ms_per_step"] > 0

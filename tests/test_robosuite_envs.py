@@ -1,0 +1,92 @@
+"""Every environment the backend offers resets and runs primitives on the real simulator."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bebop_dsl.runtime.backends.robosuite import RobosuiteBackend
+
+pytestmark = pytest.mark.sim
+
+ENTITIES = {
+    "Lift": ["cube"], "Door": ["door", "handle"], "PickPlaceCan": ["can"], "Wipe": ["centroid"],
+    "Stack": ["cubeA", "cubeB"], "NutAssemblyRound": ["round_nut", "round_peg"],
+    "Cleanup": ["spam", "jello", "bin"], "PegInHole": ["peg", "hole"],
+}
+
+
+def make(name):
+    return RobosuiteBackend({"name": name}, {e: {"binding": e, "tags": []} for e in ENTITIES[name]})
+
+
+@pytest.mark.parametrize("name", sorted(ENTITIES))
+def test_env_resets_and_runs_primitives(name):
+    backend = make(name)
+    try:
+        backend.reset(1)
+        for entity in ENTITIES[name]:
+            pos = backend.observe("pos", entity)
+            assert pos.shape == (3,) and np.all(np.isfinite(pos)) and 0.6 < pos[2] < 1.3
+        first = ENTITIES[name][0]
+        if name == "Wipe":  # Wipe's tool cannot grasp: push across the dirt instead
+            call = ("push", {"object": first, "offset": np.zeros(3), "yaw": 0.0, "delta": np.array([0.3, 0, 0])})
+        else:
+            call = ("grasp", {"object": first, "offset": np.zeros(3), "yaw": 0.0})
+        results = [backend.run_primitive(*call, 150),
+                   backend.run_primitive("reach", {"frame": "none", "offset": np.array([0, 0, 0.15])}, 150)]
+        for r in results:
+            assert r.fault is None and r.steps >= 1 and len(r.rewards) == r.steps
+            assert all(np.isfinite(r.rewards)) and r.target is not None
+        assert isinstance(backend.success(), bool)
+        if name != "Lift":  # grasp + reach is Lift's whole solution; it solves no other task
+            assert backend.success() is False
+    finally:
+        backend.close()
+
+
+def test_door_angles_start_closed():
+    backend = make("Door")
+    try:
+        backend.reset(2)
+        assert abs(backend.observe("angle", "door")) < 0.05
+        assert abs(backend.observe("angle", "handle")) < 0.05
+    finally:
+        backend.close()
+
+
+def test_cleanup_geometry_and_reward():
+    backend = make("Cleanup")
+    try:
+        backend.reset(3)
+        env = backend.env
+        np.testing.assert_allclose(backend.observe("pos", "bin"), [-0.25, -0.175, 0.775], atol=1e-6)
+        np.testing.assert_allclose(env.push_target, [-0.225, 0.15])
+        spam = backend.observe("pos", "spam")
+        assert -0.09 <= spam[0] <= 0.10 and abs(spam[1]) <= 0.17  # sampled in x [0, .16] of the table
+        assert not env.in_bin(spam) and env.in_bin(np.array([-0.25, -0.175, 0.83]))
+        assert 0.0 < env.reward() < 10.0  # the dense push term pays from the start
+        assert env._get_observations()["object-state"].shape == (14,)
+    finally:
+        backend.close()
+
+
+def test_peg_in_hole_alignment_and_success_test():
+    backend = make("PegInHole")
+    try:
+        backend.reset(4)
+        env = backend.env
+        np.testing.assert_allclose(backend.observe("pos", "hole"), [-0.075, -0.30, 0.90], atol=1e-6)
+        cos, dist = backend.observe("align_cos", "peg"), backend.observe("align_dist", "peg")
+        assert -1.0 <= cos <= 1.0 and dist >= 0.0
+        assert dist > 0.05 and not backend.success()  # a peg lying on the table is not inserted
+        # teleport the peg into the hole, main body along -y: the success test must accept it
+        qpos_addr = env.sim.model.get_joint_qpos_addr(env.peg.joints[0])
+        yaw = -np.pi / 2  # peg +x along world -y
+        quat = [np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)]
+        body_offset = np.array([0.0, 0.025, 0.0])  # body origin sits 0.025 behind the main-box centre
+        env.sim.data.qpos[qpos_addr[0]:qpos_addr[1]] = np.concatenate([[-0.075, -0.30, 0.90] + body_offset, quat])
+        env.sim.forward()
+        assert backend.observe("align_cos", "peg") > 0.99 and backend.observe("align_dist", "peg") < 0.01
+        assert backend.success() and env.reward() == pytest.approx(5.0)
+    finally:
+        backend.close()
