@@ -21,6 +21,7 @@ from bebop_dsl.runtime.backends.robosuite.controller import (
 from bebop_dsl.runtime.backends.robosuite.world import Entities, make_env
 
 REACH_THRESHOLD = 0.02  # m: MAPLE's reach_threshold, used by every "arrived" test
+LIFT_HYSTERESIS = 0.06  # m: how far below lift height a call that was LIFTED stays LIFTED
 PUSH_DELTA_SCALE = np.array([0.25, 0.25, 0.05])  # MAPLE push delta_xyz_scale (delta input in [-1, 1])
 PUSH_PRESS_DEPTH = 0.02  # m: the push stroke runs this much below its start height
 ATOMIC_MAX_MOVE = 0.05  # m per atomic step (the OSC output_max)
@@ -47,22 +48,40 @@ def _rz(yaw: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def approach_stage(current, goal, lift_height, yaw_ok):
+def approach_stage(current, goal, lift_height, yaw_ok, was_lifted=False):
     """MAPLE's reach state machine for one step: returns (stage, waypoint).
 
     REACHED: within REACH_THRESHOLD of the goal (and heading ok) -> hold the goal.
     HOVERING: above/below the goal in xy -> descend straight onto it.
     LIFTED: at lift height -> move over the goal at lift height.
     INIT: otherwise -> rise vertically to lift height first (clears objects on the table).
+
+    `was_lifted` (the call has been LIFTED before) widens the LIFTED band to LIFT_HYSTERESIS:
+    on robosuite 1.5 the arm sags a few cm while it swings a payload sideways, and MAPLE's
+    memoryless test would then drop back to INIT, which freezes the xy motion until the arm
+    climbs again; that alone made PickPlaceCan's long reach miss its 15-step limit.
     """
     current, goal = np.asarray(current, float), np.asarray(goal, float)
     if np.linalg.norm(goal - current) < REACH_THRESHOLD and yaw_ok:
         return "REACHED", goal
     if np.linalg.norm(goal[:2] - current[:2]) < REACH_THRESHOLD and yaw_ok:
         return "HOVERING", goal
-    if current[2] >= lift_height - REACH_THRESHOLD:
+    band = LIFT_HYSTERESIS if was_lifted else REACH_THRESHOLD
+    if current[2] >= lift_height - band:
         return "LIFTED", np.array([goal[0], goal[1], lift_height])
     return "INIT", np.array([current[0], current[1], lift_height])
+
+
+class Approach:
+    """approach_stage with the one bit of memory a call keeps (whether it has been LIFTED)."""
+
+    def __init__(self, goal, lift_height):
+        self.goal, self.lift_height, self.was_lifted = np.asarray(goal, float), lift_height, False
+
+    def __call__(self, current, yaw_ok=True):
+        stage, waypoint = approach_stage(current, self.goal, self.lift_height, yaw_ok, self.was_lifted)
+        self.was_lifted |= stage == "LIFTED"
+        return stage, waypoint
 
 
 class RobosuiteBackend:
@@ -280,9 +299,10 @@ class RobosuiteBackend:
         carry = self.commander.eef_pos() - self.entities.pos(held) if held else np.zeros(3)
         yaw = self.commander.eef_yaw()  # MAPLE's reach keeps the heading it starts with
         gripper = 0.0  # hold the gripper command: squeezing harder would make open (4 steps) too short
+        approach = Approach(target, self.settings.lift_height)
         while result.steps < limit:
             current = self.entities.pos(held) if held else self.commander.eef_pos()
-            stage, waypoint = approach_stage(current, target, self.settings.lift_height, True)
+            stage, waypoint = approach(current)
             self._step(result, waypoint + carry, yaw, gripper)
             if stage == "REACHED":  # MAPLE tests the stage set at the start of the step
                 result.completed = True
@@ -292,14 +312,13 @@ class RobosuiteBackend:
         """Approach open, settle, close. Heading relative to the object's heading."""
         target, goal_yaw = self._grasp_pose(inputs["object"], inputs["offset"], inputs["yaw"])
         result.target = target
-        lift = self.settings.lift_height
+        approach = Approach(target, self.settings.lift_height)
         arrived, settled, closed = False, 0, 0
         while result.steps < limit:
             if not arrived:
                 # The heading turns during the whole approach (the OSC decouples it from
                 # position), so it is normally right by the time the gripper descends.
-                stage, waypoint = approach_stage(
-                    self.commander.eef_pos(), target, lift, self._yaw_ok(goal_yaw))
+                stage, waypoint = approach(self.commander.eef_pos(), self._yaw_ok(goal_yaw))
                 arrived = stage == "REACHED"
                 if not arrived:
                     self._step(result, waypoint, goal_yaw, -1.0)
@@ -316,12 +335,12 @@ class RobosuiteBackend:
 
     def _push_stroke(self, result, limit, start, end, goal_yaw):
         """Approach `start` with the gripper closed, then stroke to `end` (MAPLE push)."""
-        lift = self.settings.lift_height
+        approach = Approach(start, self.settings.lift_height)
         pushing = False
         while result.steps < limit:
             eef = self.commander.eef_pos()
             if not pushing:
-                stage, waypoint = approach_stage(eef, start, lift, self._yaw_ok(goal_yaw))
+                stage, waypoint = approach(eef, self._yaw_ok(goal_yaw))
                 pushing = stage == "REACHED"
             if pushing:
                 done = np.linalg.norm(eef[:2] - end[:2]) < REACH_THRESHOLD
