@@ -255,6 +255,8 @@ class RobosuiteBackend:
         if self._faulted:
             result.fault = f"backend is faulted since an earlier call ({self._faulted}); reset() first"
             return result
+        if hasattr(self.env, "start_primitive"):  # per-call statistics (MapleWipe's force terms)
+            self.env.start_primitive()
         try:
             getattr(self, f"_run_{name}")(inputs, limit, result)
         except SimulationFault as fault:

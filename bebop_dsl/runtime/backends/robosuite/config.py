@@ -67,7 +67,7 @@ ENV_DEFAULTS: dict[str, EnvDefaults] = {
         1.0, extra_kwargs={"bin1_pos": (0.0, -0.25, 0.8), "bin2_pos": (0.0, 0.28, 0.8)},
         entities=("can",)),
     "Wipe": EnvDefaults(
-        "Wipe", "OSC_POSITION", (0.05, 0.0, 0.8),
+        "MapleWipe", "OSC_POSITION", (0.05, 0.0, 0.8),
         ((-0.10, -0.30, 0.75), (0.20, 0.30, 1.00)), ((-0.10, -0.30, 0.80), (0.20, 0.30, 0.85)),
         ((-0.10, -0.30, 0.80), (0.20, 0.30, 0.85)), ((-0.10, -0.30, 0.75), (0.20, 0.30, 1.00)),
         0.95, horizon=300, table_offset=(0.05, 0.0, 0.8), entities=("centroid",)),

@@ -1,5 +1,6 @@
 """Environments MAPLE has and robosuite 1.5.2 lacks. Importing registers them with robosuite.make."""
 from bebop_dsl.runtime.backends.robosuite.envs.cleanup import Cleanup
+from bebop_dsl.runtime.backends.robosuite.envs.maple_wipe import MapleWipe
 from bebop_dsl.runtime.backends.robosuite.envs.peg_in_hole import PegInHole
 
-__all__ = ["Cleanup", "PegInHole"]
+__all__ = ["Cleanup", "MapleWipe", "PegInHole"]
