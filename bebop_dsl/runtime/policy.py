@@ -91,6 +91,13 @@ class _Episode:
     def remaining(self) -> int:
         return self.horizon - self.steps
 
+    def record(self, node: str, primitive: str, result: PrimitiveResult, aff: float) -> None:
+        """Account for one primitive call: its steps, rewards and affordance penalty."""
+        self.steps += result.steps
+        self.rewards.extend(float(r) for r in result.rewards)
+        self.penalty += AFFORDANCE_PENALTY * (1.0 - aff) * result.steps
+        self.calls.append(PrimitiveCall(node, primitive, result.steps, aff))
+
 
 class ConditionNode(py_trees.behaviour.Behaviour):
     """Success when the check expression holds, else Failure."""
@@ -101,7 +108,7 @@ class ConditionNode(py_trees.behaviour.Behaviour):
         self.policy = policy
 
     def update(self) -> Status:
-        return Status.SUCCESS if self.policy.evaluator.truth(self.spec["check"]) else Status.FAILURE
+        return Status.SUCCESS if self.policy.check_condition(self.spec) else Status.FAILURE
 
 
 class ActionNode(py_trees.behaviour.Behaviour):
@@ -122,27 +129,11 @@ class ActionNode(py_trees.behaviour.Behaviour):
         self.calls = 0
 
     def update(self) -> Status:
-        policy, episode = self.policy, self.policy.episode
-        primitive = self.spec["primitive"]
-        inputs = {k: policy.evaluator.value(v) for k, v in self.spec["inputs"].items()}
-        if policy.backend.primitive_done(primitive, inputs, self.calls):
-            return Status.SUCCESS
-        if self.calls >= self.spec.get("max_calls", 1) or episode.remaining <= 0:
-            episode.failed_node = self.spec["id"]
-            return Status.FAILURE
-        regions = policy.affordance_regions(primitive)
-        result: PrimitiveResult = policy.backend.run_primitive(primitive, inputs, episode.remaining)
-        self.calls += 1
-        aff = affordance(regions, result.target)
-        episode.steps += result.steps
-        episode.rewards.extend(float(r) for r in result.rewards)
-        episode.penalty += AFFORDANCE_PENALTY * (1.0 - aff) * result.steps
-        episode.calls.append(PrimitiveCall(self.spec["id"], primitive, result.steps, aff))
-        if result.fault:
-            episode.fault = result.fault
-            episode.failed_node = self.spec["id"]
-            return Status.FAILURE
-        return Status.RUNNING
+        outcome, self.calls = self.policy.tick_action(self.spec, self.calls)
+        return _STATUS[outcome]
+
+
+_STATUS = {"success": Status.SUCCESS, "failure": Status.FAILURE, "running": Status.RUNNING}
 
 
 _COMPOSITES = {
@@ -152,8 +143,15 @@ _COMPOSITES = {
 }
 
 
-class Policy:
-    """A tree.json dict bound to a backend, ready to play episodes.
+class BoundTree:
+    """A tree.json dict bound to a backend and parameter values, without any tick engine.
+
+    This holds everything an episode needs apart from the composite nodes: the backend, the
+    parameter values, the expression evaluator, the per-episode bookkeeping, and the leaf
+    semantics (`check_condition`, `tick_action`) plus the episode's start and end
+    (`start_episode`, `finish_episode`). `Policy` drives it with py_trees; the BT.CPP runner
+    (`bebop_dsl/interop/btcpp_runner.py`) drives the same object with BehaviorTree.CPP, so both
+    engines share one definition of what a leaf does and how an episode is scored.
 
     The backend is created once (making a robosuite env costs seconds) and reset per episode.
     `values` holds the parameter values the nodes read; change them between episodes.
@@ -167,22 +165,9 @@ class Policy:
         self.use_affordances = True  # False: the affordance penalty is left out of `reward`
         self.evaluator = Evaluator(self.backend.observe, self._param)
         self.episode = _Episode(self.horizon)
-        self.nodes: dict[str, py_trees.behaviour.Behaviour] = {}
-        self.root = self._build(tree["root"])
 
     def _param(self, name: str):
         return self.values[name]
-
-    def _build(self, spec: dict) -> py_trees.behaviour.Behaviour:
-        kind = spec["type"]
-        if kind == "condition":
-            node = ConditionNode(spec, self)
-        elif kind == "action":
-            node = ActionNode(spec, self)
-        else:
-            node = _COMPOSITES[kind](spec.get("label") or spec["name"], [self._build(c) for c in spec["children"]])
-        self.nodes[spec["id"]] = node
-        return node
 
     def affordance_regions(self, primitive: str) -> list[tuple[np.ndarray, np.ndarray]] | None:
         regions = self.tree.get("affordances", {}).get(primitive)
@@ -191,28 +176,61 @@ class Policy:
         return [(np.asarray(self.evaluator.value(r["center"]), dtype=float),
                  np.broadcast_to(np.asarray(r["threshold"], dtype=float), (3,))) for r in regions]
 
-    def run_episode(self, seed: int) -> EpisodeResult:
-        """Play one episode from `backend.reset(seed)` until the tree ends or the horizon."""
+    # --- leaf semantics (one tick) ---------------------------------------------------------
+
+    def check_condition(self, spec: dict) -> bool:
+        """A condition node's tick: its check expression, evaluated now."""
+        return bool(self.evaluator.truth(spec["check"]))
+
+    def tick_action(self, spec: dict, calls: int) -> tuple[str, int]:
+        """One tick of an action node that has run its primitive `calls` times since it was
+        (re)started. Returns ("success" | "failure" | "running", the new call count).
+
+        First asks the backend whether the primitive's end condition already holds (success,
+        without moving). Otherwise fails when the calls are used up or the horizon is spent,
+        else runs the primitive once and returns running (failure if the simulation faulted).
+        """
+        episode = self.episode
+        primitive = spec["primitive"]
+        inputs = {k: self.evaluator.value(v) for k, v in spec["inputs"].items()}
+        if self.backend.primitive_done(primitive, inputs, calls):
+            return "success", calls
+        if calls >= spec.get("max_calls", 1) or episode.remaining <= 0:
+            episode.failed_node = spec["id"]
+            return "failure", calls
+        regions = self.affordance_regions(primitive)
+        result: PrimitiveResult = self.backend.run_primitive(primitive, inputs, episode.remaining)
+        calls += 1
+        episode.record(spec["id"], primitive, result, affordance(regions, result.target))
+        if result.fault:
+            episode.fault = result.fault
+            episode.failed_node = spec["id"]
+            return "failure", calls
+        return "running", calls
+
+    # --- episode start and end --------------------------------------------------------------
+
+    def start_episode(self, seed: int) -> _Episode:
+        """Reset the backend and the bookkeeping for a new episode."""
         self.backend.reset(seed)
-        self.episode = episode = _Episode(self.horizon)
-        self.root.stop(Status.INVALID)  # forget statuses and running children of the last episode
-        status = Status.RUNNING
-        for _ in range(self.horizon + 1):  # every RUNNING tick uses at least one step
-            self.root.tick_once()
-            status = self.root.status
-            if status != Status.RUNNING or episode.remaining <= 0:
-                break
-        finished = status in (Status.SUCCESS, Status.FAILURE)
+        self.episode = _Episode(self.horizon)
+        return self.episode
+
+    def finish_episode(self, seed: int, status: str) -> EpisodeResult:
+        """Score the episode just played; `status` is the tree's last status
+        ("success" | "failure" | "running")."""
+        episode = self.episode
+        finished = status in ("success", "failure")
         dense = float(sum(episode.rewards))
         if finished and episode.rewards and episode.remaining > 0:
             dense += episode.rewards[-1] * episode.remaining
-        failed = status == Status.FAILURE or episode.fault is not None
+        failed = status == "failure" or episode.fault is not None
         penalty = episode.penalty if self.use_affordances else 0.0
         reward = dense - penalty - (FAILURE_PENALTY if failed else 0.0)
         success = False if episode.fault else bool(self.backend.success())
         return EpisodeResult(
             seed=seed,
-            status="failure" if failed else ("success" if status == Status.SUCCESS else "running"),
+            status="failure" if failed else ("success" if status == "success" else "running"),
             steps=episode.steps,
             reward=reward,
             dense_reward=dense,
@@ -225,6 +243,38 @@ class Policy:
 
     def close(self) -> None:
         self.backend.close()
+
+
+class Policy(BoundTree):
+    """A tree.json dict bound to a backend, ready to play episodes with py_trees."""
+
+    def __init__(self, tree: dict, backend: Backend | None = None, values: ParameterValues | None = None):
+        super().__init__(tree, backend, values)
+        self.nodes: dict[str, py_trees.behaviour.Behaviour] = {}
+        self.root = self._build(tree["root"])
+
+    def _build(self, spec: dict) -> py_trees.behaviour.Behaviour:
+        kind = spec["type"]
+        if kind == "condition":
+            node = ConditionNode(spec, self)
+        elif kind == "action":
+            node = ActionNode(spec, self)
+        else:
+            node = _COMPOSITES[kind](spec.get("label") or spec["name"], [self._build(c) for c in spec["children"]])
+        self.nodes[spec["id"]] = node
+        return node
+
+    def run_episode(self, seed: int) -> EpisodeResult:
+        """Play one episode from `backend.reset(seed)` until the tree ends or the horizon."""
+        episode = self.start_episode(seed)
+        self.root.stop(Status.INVALID)  # forget statuses and running children of the last episode
+        status = Status.RUNNING
+        for _ in range(self.horizon + 1):  # every RUNNING tick uses at least one step
+            self.root.tick_once()
+            status = self.root.status
+            if status != Status.RUNNING or episode.remaining <= 0:
+                break
+        return self.finish_episode(seed, {Status.SUCCESS: "success", Status.FAILURE: "failure"}.get(status, "running"))
 
 
 def summarize(results: list[EpisodeResult]) -> dict[str, Any]:
