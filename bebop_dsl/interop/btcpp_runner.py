@@ -34,6 +34,7 @@ from typing import Any, Callable, Iterable, Mapping
 
 import behaviortreepy as bt
 
+from bebop_dsl.interop.groot2_client import Groot2Client, wait_until_serving
 from bebop_dsl.interop.btcpp import COMPOSITES, BTCPPFormatError, export_btcpp, import_btcpp, node_id_of, node_type
 from bebop_dsl.runtime.backend import Backend
 from bebop_dsl.runtime.params import ParameterValues
@@ -178,12 +179,24 @@ class GrootSession:
         self.policy = policy
         self.port = port
         self.publisher = bt.Groot2Publisher(policy.bt_tree, port)
+        # Wait for the publisher's server thread to answer once. Besides checking that it
+        # serves, this avoids a BT.CPP race: the thread raises its "active" flag when it
+        # starts, so a publisher destroyed before that point would wait for it forever.
+        try:
+            wait_until_serving(port)
+        except BaseException:
+            self.close()
+            raise
 
     def run_episode(self, seed: int) -> EpisodeResult:
         return self.policy.run_episode(seed)
 
+    def client(self) -> Groot2Client:
+        """A monitor connection to this session's publisher (what Groot2 opens)."""
+        return Groot2Client(self.port)
+
     def close(self) -> None:
-        # the publisher's threads read the tree: drop the publisher first
+        # the publisher's threads read the tree: drop the publisher before the tree
         self.publisher = None
 
     def __enter__(self) -> "GrootSession":
