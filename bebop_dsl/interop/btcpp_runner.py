@@ -32,7 +32,11 @@ import time
 import xml.etree.ElementTree as ET
 from typing import Any, Callable, Iterable, Mapping
 
-import behaviortreepy as bt
+try:
+    import behaviortreepy as bt
+except ImportError as exc:  # an optional dependency: say how to get it
+    raise ImportError("running trees on BehaviorTree.CPP and Groot2 need the 'behaviortreepy' package: "
+                      "pip install 'bebop-dsl[btcpp]' (or pip install behaviortreepy)") from exc
 
 from bebop_dsl.interop.groot2_client import Groot2Client, wait_until_serving
 from bebop_dsl.interop.btcpp import COMPOSITES, BTCPPFormatError, export_btcpp, import_btcpp, node_id_of, node_type
