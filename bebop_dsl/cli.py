@@ -201,6 +201,75 @@ def report_command(run_dir: str, output: str | None) -> None:
     click.echo(f"wrote {path}")
 
 
+@cli.command("export")
+@click.argument("tree", type=click.Path(dir_okay=False))
+@click.option("--format", "fmt", type=click.Choice(["btcpp"]), default="btcpp", show_default=True,
+              help="btcpp: BehaviorTree.CPP v4 XML (opens in Groot2).")
+@click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write to FILE instead of stdout.")
+@click.option("--params", "params_file", type=click.Path(dir_okay=False), help="Parameter values to write as port values.")
+def export_command(tree: str, fmt: str, output: str | None, params_file: str | None) -> None:
+    """Export a compiled TREE for another behavior-tree engine.
+
+    \b
+    Examples:
+      bebop export lift.json --format btcpp -o lift.xml
+      bebop export lift.json --params runs/lift-0/best.json -o lift-tuned.xml
+    """
+    from bebop_dsl.interop.btcpp import export_btcpp
+    from bebop_dsl.treefile import load_tree
+
+    doc = load_tree(tree)
+    values = None
+    if params_file:
+        from bebop_dsl.runtime.params import ParameterValues, load_params_file
+
+        values = ParameterValues(doc["parameters"])
+        load_params_file(params_file, values)
+    xml = export_btcpp(doc, values)
+    if output:
+        with open(output, "w", encoding="utf-8") as f:
+            f.write(xml)
+    else:
+        click.echo(xml, nl=False)
+
+
+@cli.command("import")
+@click.argument("xml_file", metavar="XML", type=click.Path(dir_okay=False, exists=True))
+@click.option("--tree", "tree_file", type=click.Path(dir_okay=False),
+              help="The tree.json it was exported from: expressions, bounds and sources come from it.")
+@click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write tree.json to FILE instead of stdout.")
+def import_command(xml_file: str, tree_file: str | None, output: str | None) -> None:
+    """Read a BehaviorTree.CPP v4 XML exported by bebop back into tree.json.
+
+    Structure, max_calls and parameter values come from the XML (so edits made in Groot2 are
+    kept); with --tree, everything the XML does not carry comes from the original tree.
+
+    \b
+    Example:
+      bebop import lift.xml --tree lift.json -o lift-edited.json
+    """
+    from bebop_dsl.compiler.emit import dumps
+    from bebop_dsl.errors import BebopError, Diagnostic
+    from bebop_dsl.interop.btcpp import BTCPPFormatError, import_btcpp
+    from bebop_dsl.treefile import load_tree, validate_tree
+
+    original = load_tree(tree_file) if tree_file else None
+    with open(xml_file, encoding="utf-8") as f:
+        text = f.read()
+    try:
+        doc = import_btcpp(text, original)
+    except BTCPPFormatError as err:
+        raise BebopError([Diagnostic(xml_file, None, None, str(err))]) from None
+    if original is not None:
+        validate_tree(doc, xml_file)
+    data = dumps(doc)
+    if output:
+        with open(output, "w", encoding="utf-8") as f:
+            f.write(data)
+    else:
+        click.echo(data, nl=False)
+
+
 def _register_runtime_commands() -> None:
     from bebop_dsl.cli_runtime import run_command, tune_command
 

@@ -44,8 +44,12 @@ def _values(tree: dict, params_file: str | None, assignments: tuple[str, ...]):
 @click.option("--set", "assignments", multiple=True, metavar="NAME=VALUE",
               help="Set one parameter, e.g. --set 'grasp[0].offset=(0,0,0.01)' or --set grasp[0].yaw=0.5. Repeatable.")
 @click.option("--no-affordances", is_flag=True, help="Leave the affordance penalty out of the reward.")
+@click.option("--groot", type=int, is_flag=False, flag_value=1667, default=None, metavar="[PORT]",
+              help="Run on BehaviorTree.CPP and publish the live tree to Groot2 on PORT (default 1667). "
+                   'Needs pip install "bebop-dsl[btcpp]".')
+@click.option("--tick-delay", type=click.FloatRange(min=0), default=0.0, help="With --groot: pause after each tick (seconds) so a person can follow.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (episodes and summary) instead of text.")
-def run_command(tree_path, episodes, seed, params_file, assignments, no_affordances, as_json):
+def run_command(tree_path, episodes, seed, params_file, assignments, no_affordances, groot, tick_delay, as_json):
     """Play TREE (a compiled tree.json or a tuned.json) on its backend.
 
     Parameters take their defaults from the tree, then values from --params, then --set.
@@ -61,26 +65,51 @@ def run_command(tree_path, episodes, seed, params_file, assignments, no_affordan
 
     tree = _load_tree(tree_path)
     values = _values(tree, params_file, assignments)
-    policy = _policy(tree, tree_path)
-    policy.values = values
-    policy.use_affordances = not no_affordances
-    results = []
-    try:
-        for k in range(episodes):
-            result = policy.run_episode(seed + k)
-            results.append(result)
-            if not as_json:
-                fault = f"  fault: {result.fault}" if result.fault else ""
-                click.echo(f"episode {k + 1:>3}  seed {result.seed:<6} tree {result.status:<8} steps {result.steps:>4}  "
-                           f"reward {result.reward:>9.2f}  success {'yes' if result.success else 'no'}{fault}")
-    finally:
-        policy.close()
+
+    def show(result) -> None:
+        if not as_json:
+            fault = f"  fault: {result.fault}" if result.fault else ""
+            click.echo(f"episode {result.seed - seed + 1:>3}  seed {result.seed:<6} tree {result.status:<8} steps {result.steps:>4}  "
+                       f"reward {result.reward:>9.2f}  success {'yes' if result.success else 'no'}{fault}")
+
+    seeds = [seed + k for k in range(episodes)]
+    if groot is not None:
+        results = _run_with_groot(tree, tree_path, values, seeds, groot, tick_delay, show)
+    else:
+        policy = _policy(tree, tree_path)
+        policy.values = values
+        policy.use_affordances = not no_affordances
+        results = []
+        try:
+            for episode_seed in seeds:
+                results.append(policy.run_episode(episode_seed))
+                show(results[-1])
+        finally:
+            policy.close()
     summary = summarize(results)
     if as_json:
         click.echo(json.dumps({"episodes": [r.to_json() for r in results], "summary": summary}, indent=2))
     else:
         click.echo(f"success {summary['success_rate']:.0%} over {summary['episodes']} episodes   "
                    f"mean reward {summary['mean_reward']:.2f}   mean steps {summary['mean_steps']:.1f}")
+
+
+def _run_with_groot(tree, tree_path, values, seeds, port, tick_delay, show):
+    try:
+        from bebop_dsl.interop.btcpp_runner import run_with_groot
+    except ImportError as exc:
+        raise click.ClickException(str(exc))
+    from bebop_dsl.runtime.backend import make_backend
+
+    try:
+        backend = make_backend(tree["backend"], tree["env"], tree["objects"])
+    except BackendConfigError as exc:
+        raise BebopError([Diagnostic(tree_path, None, None, f"{exc.key or 'env'}: {exc}")]) from None
+    click.echo(f"publishing to Groot2 on port {port} (connect Groot2's monitor to localhost:{port})", err=True)
+    try:
+        return run_with_groot(tree, seeds, port, backend=backend, values=values, tick_delay=tick_delay, on_episode=show)
+    finally:
+        backend.close()
 
 
 def _progress(quiet: bool):

@@ -1,0 +1,49 @@
+"""Parallel and distributed executors change wall time only, never results."""
+import json
+from pathlib import Path
+
+import pytest
+
+from bebop_dsl.runtime.config import TuneConfig
+from bebop_dsl.runtime.executor import ProcessExecutor, RayExecutor, SerialExecutor
+from bebop_dsl.runtime.journal import Journal
+from bebop_dsl.runtime.tuner import Tuner
+
+FIXTURES = Path(__file__).parent / "fixtures"
+
+
+def toy_tree():
+    return json.loads((FIXTURES / "toy_lift.json").read_text())
+
+
+def journal_without_times(run_dir):
+    records = Journal(Path(run_dir) / "journal.jsonl").records()[1:]
+    return [{k: v for k, v in r.items() if k != "elapsed"} for r in records]
+
+
+CONFIG = TuneConfig(budget_evals=12, validation_episodes=4, stop_success=None, n_initial=6)
+
+
+def test_two_worker_processes_give_the_same_run_as_one(tmp_path):
+    tree = toy_tree()
+    Tuner(tree, tmp_path / "serial", CONFIG, executor=SerialExecutor([tree])).run()
+    parallel = ProcessExecutor([tree], workers=2)
+    try:
+        Tuner(tree, tmp_path / "parallel", CONFIG, executor=parallel).run()
+    finally:
+        parallel.close()
+    assert journal_without_times(tmp_path / "parallel") == journal_without_times(tmp_path / "serial")
+
+
+def test_a_tuning_run_on_a_local_ray_instance_matches_the_serial_run(tmp_path):
+    ray = pytest.importorskip("ray", reason='needs the ray extra: pip install "bebop-dsl[ray]"')
+    tree = toy_tree()
+    Tuner(tree, tmp_path / "serial", CONFIG, executor=SerialExecutor([tree])).run()
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    try:
+        executor = RayExecutor([tree], workers=2)
+        Tuner(tree, tmp_path / "ray", CONFIG, executor=executor).run()
+        executor.close()
+    finally:
+        ray.shutdown()
+    assert journal_without_times(tmp_path / "ray") == journal_without_times(tmp_path / "serial")
