@@ -1,0 +1,104 @@
+"""The whole runtime on the real robosuite Lift: compiled tree → py_trees → MAPLE-style primitives.
+
+Short episodes (a solved Lift episode ends after ~25 atomic steps, the tree stops once the cube
+is up), one shared environment per module.
+"""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from bebop_dsl.compiler import compile_files
+from bebop_dsl.runtime.config import TuneConfig
+from bebop_dsl.runtime.params import apply_assignments
+from bebop_dsl.runtime.policy import FAILURE_PENALTY, Policy
+from bebop_dsl.runtime.tuner import Tuner
+
+pytestmark = pytest.mark.sim
+ROOT = Path(__file__).parent.parent
+HAND_SET = ["grasp[0].offset=(0, 0, 0)", "grasp[0].yaw=0", "reach[0].offset=(0, 0, 0.1)"]
+
+
+@pytest.fixture(scope="module")
+def lift_tree():
+    return compile_files(str(ROOT / "domains/robosuite.bdl"), str(ROOT / "tasks/lift.goal"))
+
+
+@pytest.fixture(scope="module")
+def policy(lift_tree):
+    policy = Policy(lift_tree)
+    yield policy
+    policy.close()
+
+
+def test_a_hand_set_lift_tree_lifts_the_cube(policy):
+    values = policy.values.copy()
+    apply_assignments(HAND_SET, policy.values)
+    try:
+        results = [policy.run_episode(seed) for seed in (1337, 1338)]
+    finally:
+        policy.values = values
+    for result in results:
+        assert result.status == "success" and result.success, result
+        assert [c.primitive for c in result.calls] == ["grasp", "reach"]
+        assert result.steps < 60 and result.affordance_penalty == 0.0
+
+
+def test_a_grasp_that_misses_fails_the_tree_with_the_penalty(policy):
+    values = policy.values.copy()
+    apply_assignments(["grasp[0].offset=(0.05, 0.05, 0.05)"], policy.values)
+    try:
+        result = policy.run_episode(1337)
+    finally:
+        policy.values = values
+    assert result.status == "failure" and not result.success
+    assert result.failed_node == "n3"  # the grasp
+    assert result.affordance_penalty > 0  # 7 cm off the cube, outside grasp's 3 cm region
+    assert result.reward == pytest.approx(result.dense_reward - result.affordance_penalty - FAILURE_PENALTY)
+
+
+def test_a_simulation_fault_ends_the_episode_as_a_recorded_failure(policy):
+    policy.backend.reset(1337)
+    original_reset = policy.backend.reset
+
+    def reset_then_corrupt(seed):
+        original_reset(seed)
+        policy.backend.inject_fault("nan_qvel")
+
+    policy.backend.reset = reset_then_corrupt
+    try:
+        result = policy.run_episode(1337)
+    finally:
+        policy.backend.reset = original_reset
+    assert result.status == "failure" and result.fault and not result.success
+    healthy = policy.run_episode(1337)  # the process and the backend carry on
+    assert healthy.fault is None
+
+
+def test_bebop_run_is_deterministic_across_processes(tmp_path, lift_tree):
+    tree = tmp_path / "lift.json"
+    tree.write_text(json.dumps(lift_tree))
+    command = [sys.executable, "-m", "bebop_dsl", "run", str(tree), "--episodes", "2", "--json",
+               *[arg for a in HAND_SET for arg in ("--set", a)]]
+    first, second = (subprocess.run(command, capture_output=True, text=True, check=True, cwd=ROOT).stdout for _ in range(2))
+    assert json.loads(first) == json.loads(second)
+    assert json.loads(first)["summary"]["success_rate"] == 1.0
+
+
+def test_bad_parameter_input_is_a_clear_error_without_traceback(tmp_path, lift_tree):
+    tree = tmp_path / "lift.json"
+    tree.write_text(json.dumps(lift_tree))
+    done = subprocess.run([sys.executable, "-m", "bebop_dsl", "run", str(tree), "--set", "grasp[0].yaw=3"],
+                          capture_output=True, text=True, cwd=ROOT)
+    assert done.returncode == 2
+    assert "grasp[0].yaw = 3 is outside its bounds -1.57 .. 1.57" in done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_a_short_real_tuning_run_on_lift_completes(tmp_path, lift_tree, policy):
+    config = TuneConfig(budget_evals=3, evaluation="fixed-1", validation_episodes=2, stop_success=None)
+    summary = Tuner(lift_tree, tmp_path / "run", config, backend=policy.backend).run()
+    assert summary["evaluations"] == 3 and summary["training_steps"] > 0
+    assert (tmp_path / "run" / "tuned.json").exists() and summary["best_validation"]["episodes"] == 2
