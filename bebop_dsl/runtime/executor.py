@@ -13,6 +13,7 @@ the same order (episodes played past its stopping point are discarded, not count
 from __future__ import annotations
 
 import multiprocessing
+import os
 from typing import Any, Protocol
 
 from bebop_dsl.runtime.policy import EpisodeResult, Policy
@@ -69,6 +70,7 @@ class SerialExecutor:
 
 
 _worker_players: _Players | None = None
+_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS")
 
 
 def _init_worker(trees: list[dict], use_affordances: bool) -> None:
@@ -90,7 +92,17 @@ class ProcessExecutor:
         # spawn: a fresh interpreter per worker; forking a process that holds MuJoCo/OpenGL
         # state is not safe.
         context = multiprocessing.get_context("spawn")
-        self.pool = context.Pool(workers, initializer=_init_worker, initargs=(trees, use_affordances))
+        # One core per simulator: BLAS thread pools in every worker would fight over the cores.
+        saved = {k: os.environ.get(k) for k in _THREAD_VARIABLES}
+        os.environ.update({k: "1" for k in _THREAD_VARIABLES})
+        try:
+            self.pool = context.Pool(workers, initializer=_init_worker, initargs=(trees, use_affordances))
+        finally:
+            for key, value in saved.items():
+                if value is None:
+                    os.environ.pop(key, None)
+                else:
+                    os.environ[key] = value
 
     def play(self, stage: int, values: dict[str, Any], seeds: list[int]) -> list[EpisodeResult]:
         return self.pool.map(_play_in_worker, [(stage, values, seed) for seed in seeds], chunksize=1)
