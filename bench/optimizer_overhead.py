@@ -55,6 +55,23 @@ def time_suggest(D: int, n: int, repeats: int, seed: int = 0) -> tuple[float, fl
     return statistics.median(wall), statistics.median(cpu)
 
 
+def report_run(run: Path) -> None:
+    """The suggest() time the tuner measured in each journal record, against the run's wall time."""
+    import json
+
+    records = [json.loads(line) for line in (run / "journal.jsonl").read_text().splitlines()[1:]]
+    timed = [r for r in records if "seconds" in r]
+    if not timed:
+        print(f"{run}: no timings in the journal (older run)")
+        return
+    suggest = sum(r["seconds"]["suggest"] for r in timed)
+    wall = records[-1]["elapsed"]
+    evaluation = statistics.median(
+        [b["elapsed"] - a["elapsed"] - b["seconds"]["suggest"] for a, b in zip(timed, timed[1:])] or [wall])
+    print(f"{run}: {len(records)} evaluations, wall {wall:.0f} s, suggest() total {suggest:.1f} s "
+          f"= {suggest / wall:.1%} of the run; median evaluation (episodes + validation) {evaluation:.2f} s")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episode-seconds", type=float, default=None,
@@ -62,7 +79,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--dims", type=int, nargs="+", default=[7, 14])
     parser.add_argument("--observations", type=int, nargs="+", default=[50, 200, 500])
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--run", action="append", default=[], metavar="RUN_DIR",
+                        help="a real tuning run folder: print the measured share of its wall time spent in suggest()")
     args = parser.parse_args(argv)
+    for run in args.run:
+        report_run(Path(run))
+    if args.run and args.episode_seconds is None:
+        return 0
 
     header = f"{'D':>3} {'n_obs':>6} {'suggest [s]':>12} {'cpu [s]':>8}"
     if args.episode_seconds is not None:

@@ -244,12 +244,15 @@ class Tuner:
             while reason is None:
                 index = len(self.stages) - 1
                 stage = self.stages[-1]
+                clock = time.perf_counter()
                 params = stage.optimizer.suggest()
+                suggest_seconds = time.perf_counter() - clock
                 values = self._full_values(params)
                 episodes = evaluate_training(lambda seeds: self.executor.play(index, values, seeds),
                                              self.strategy, stage.best_value, batch=self.executor.workers)
                 value = score(episodes)
                 stage.optimizer.observe(params, value)
+                clock = time.perf_counter()
                 validation = None
                 final_stage = index == len(self.stage_trees) - 1
                 if final_stage and (self.state.best_value is None or value > self.state.best_value):
@@ -257,6 +260,7 @@ class Tuner:
                     validation = dict(summarize(played), seeds=[
                         {"seed": e.seed, "success": e.success, "reward": e.dense_reward, "steps": e.steps,
                          "status": e.status, "fault": e.fault} for e in played])
+                validation_seconds = time.perf_counter() - clock
                 steps = sum(e.steps for e in episodes)
                 record = {
                     "kind": "evaluation", "index": self.state.evaluations, "stage": index,
@@ -264,6 +268,7 @@ class Tuner:
                     "cum_steps": self.state.steps + steps, "validation": validation,
                     "episodes": [e.to_json() for e in episodes],
                     "elapsed": time.monotonic() - started,
+                    "seconds": {"suggest": round(suggest_seconds, 4), "validation": round(validation_seconds, 4)},
                 }
                 self.journal.append(record)
                 self._record_outcome(stage, record)
