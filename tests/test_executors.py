@@ -18,7 +18,7 @@ def toy_tree():
 
 def journal_without_times(run_dir):
     records = Journal(Path(run_dir) / "journal.jsonl").records()[1:]
-    return [{k: v for k, v in r.items() if k != "elapsed"} for r in records]
+    return [{k: v for k, v in r.items() if k not in ("elapsed", "seconds")} for r in records]
 
 
 CONFIG = TuneConfig(budget_evals=12, validation_episodes=4, stop_success=None, n_initial=6)
