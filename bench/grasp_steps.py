@@ -16,7 +16,7 @@ from bebop_dsl.runtime.backends.robosuite import RobosuiteBackend
 ZERO = np.zeros(3)
 
 
-def main(seeds=range(1337, 1343), counts=(5, 6, 7)):
+def main(seeds=range(1337, 1343), counts=(2, 3, 4, 5)):
     b = RobosuiteBackend({"name": "Lift", "horizon": 150, "origin": [0, 0, 0.8]},
                          {"cube": {"binding": "cube", "tags": ["graspable"]}})
     first_contact = []

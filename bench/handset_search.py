@@ -47,7 +47,7 @@ TASKS = {
 # heading), reach offset (m, in the frame's heading; the held object is what reaches it).
 HANDSET = {
     "lift": {"grasp_offset": [0.0, 0.0, 0.0], "grasp_yaw": 0.0, "reach_offset": [0.0, 0.0, 0.10]},
-    "pnp": {"grasp_offset": [0.0, 0.0, 0.0], "grasp_yaw": 0.0, "reach_offset": [0.11, 0.32, 0.185]},
+    "pnp": {"grasp_offset": [0.0, 0.0, 0.02], "grasp_yaw": 0.0, "reach_offset": [0.12, 0.33, 0.2]},
     "stack": {"grasp_offset": [0.0, 0.0, 0.0], "grasp_yaw": 0.0, "reach_offset": [0.0, 0.0, 0.045]},
 }
 

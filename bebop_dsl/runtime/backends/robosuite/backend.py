@@ -26,10 +26,11 @@ PUSH_DELTA_SCALE = np.array([0.25, 0.25, 0.05])  # MAPLE push delta_xyz_scale (d
 PUSH_PRESS_DEPTH = 0.02  # m: the push stroke runs this much below its start height
 ATOMIC_MAX_MOVE = 0.05  # m per atomic step (the OSC output_max)
 ATOMIC_MAX_TURN = 0.5  # rad per atomic step
-# Measured on robosuite 1.5.2 at 10 Hz (bench/grasp_steps.py): the gripper command integrates
-# by 0.2 per step, so closing needs several steps before the pads squeeze the object.
+# Measured on robosuite 1.5.2 at 10 Hz with MaplePandaGripper (0.5 per step, world.py;
+# bench/grasp_steps.py). With robosuite 1.5's own PandaGripper (0.2 per step) the pads touch
+# only on the 6th closing step, and a 4-step open no longer releases a firmly held object.
 GRASP_SETTLE_STEPS = 0  # steps at the grasp pose with the gripper still open
-GRASP_CLOSE_STEPS = 6  # closing steps: the pads first touch the Lift cube on the 6th (-1 -> +0.2)
+GRASP_CLOSE_STEPS = 4  # closing steps: the pads touch the Lift cube on the 3rd (bench/grasp_steps.py), +1 to squeeze
 OPEN_STEPS = 4
 
 STEP_LIMITS = {"reach": 15, "grasp": 20, "push": 20, "push_to": 20, "open": 4, "atomic": 1}
@@ -300,7 +301,7 @@ class RobosuiteBackend:
         # goal does not chase the object's sway in the fingers.
         carry = self.commander.eef_pos() - self.entities.pos(held) if held else np.zeros(3)
         yaw = self.commander.eef_yaw()  # MAPLE's reach keeps the heading it starts with
-        gripper = 0.0  # hold the gripper command: squeezing harder would make open (4 steps) too short
+        gripper = 0.0  # hold the gripper command: squeezing harder would delay the release in open
         approach = Approach(target, self.settings.lift_height)
         while result.steps < limit:
             current = self.entities.pos(held) if held else self.commander.eef_pos()

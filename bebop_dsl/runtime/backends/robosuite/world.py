@@ -15,6 +15,33 @@ from bebop_dsl.runtime.backends.robosuite.config import BackendSettings
 MODEL_SEED = 0
 
 
+def _register_maple_gripper():
+    """A Panda gripper that moves as fast per control step as MAPLE's did.
+
+    robosuite's PandaGripper integrates sign(command) into its finger target by `speed` each
+    time `format_action` runs. robosuite <= 1.4 (MAPLE's fork) ran it on every simulation
+    substep: 0.01 x 50 substeps at 10 Hz = 0.5 per control step, so 3-4 steps open or close
+    the hand. robosuite 1.5 runs it once per control step with speed 0.2: 10 steps from open
+    to closed, which made MAPLE's step counts (grasp 2+3, open 4) too short. This subclass
+    restores 0.5 per control step; geometry, actuators and names are PandaGripper's.
+    """
+    from robosuite.models.grippers import GRIPPER_MAPPING, register_gripper
+    from robosuite.models.grippers.panda_gripper import PandaGripper
+
+    if "MaplePandaGripper" in GRIPPER_MAPPING:
+        return
+
+    class MaplePandaGripper(PandaGripper):
+        @property
+        def speed(self):
+            return MAPLE_GRIPPER_SPEED
+
+    register_gripper(MaplePandaGripper)
+
+
+MAPLE_GRIPPER_SPEED = 0.5
+
+
 def arm_controller_config():
     """The composite controller config: BASIC with an OSC_POSE arm taking absolute world targets.
 
@@ -55,6 +82,9 @@ def make_env(settings: BackendSettings):
         seed=MODEL_SEED,
     )
     kwargs.update(d.extra_kwargs)
+    if settings.name != "Wipe":  # Wipe's robot carries robosuite's WipingGripper (no fingers)
+        _register_maple_gripper()
+        kwargs["gripper_types"] = "MaplePandaGripper"
     if settings.name == "Wipe":
         from robosuite.environments.manipulation.wipe import DEFAULT_WIPE_CONFIG
 
