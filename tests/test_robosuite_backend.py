@@ -212,7 +212,8 @@ def test_episode_is_identical_in_a_new_process(lift):
     assert digests == [here], out.stderr[-2000:]
 
 
-def test_injected_fault_ends_the_call_and_reset_recovers(lift):
+def test_injected_fault_ends_the_call_and_reset_recovers(lift, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # MuJoCo appends its warnings to ./MUJOCO_LOG.TXT
     clean = _episode_digest(lift, 31)
     lift.reset(31)
     lift.inject_fault("nan_qvel")

@@ -287,10 +287,20 @@ class RobosuiteBackend:
         goal_yaw = wrap_half_turn(self._yaw(obj) + float(yaw)) if self.commander.uses_yaw else 0.0
         return target, goal_yaw
 
-    def _yaw_ok(self, goal_yaw: float) -> bool:
+    def _yaw_ok(self, goal_yaw: float, obj: str | None = None) -> bool:
+        """Gripper heading within YAW_TOLERANCE of `goal_yaw`, up to the gripper's half-turn
+        symmetry and, if `obj` is given, the object's own (a cube's quarter turn: its reported
+        heading may jump by pi/2 when it sits near ±pi/4, yet the grasp is the same)."""
         if not self.commander.uses_yaw:
             return True
-        return abs(yaw_error(goal_yaw, self.commander.eef_yaw())) <= YAW_TOLERANCE
+        period = np.pi
+        if obj is not None and obj != "none":
+            obj_period = self.entities.yaw_period(self._entity(obj))
+            if obj_period is None:
+                return True
+            period = min(period, obj_period)
+        err = (goal_yaw - self.commander.eef_yaw() + period / 2) % period - period / 2
+        return abs(err) <= YAW_TOLERANCE
 
     def _run_reach(self, inputs, limit, result):
         """Lift, move over, descend. A held object (not the gripper) is brought to the target."""
@@ -305,9 +315,13 @@ class RobosuiteBackend:
         approach = Approach(target, self.settings.lift_height)
         while result.steps < limit:
             current = self.entities.pos(held) if held else self.commander.eef_pos()
-            stage, waypoint = approach(current)
+            _, waypoint = approach(current)
             self._step(result, waypoint + carry, yaw, gripper)
-            if stage == "REACHED":  # MAPLE tests the stage set at the start of the step
+            # Arrival is tested after the step, on the fresh state, exactly as primitive_done
+            # tests it. (MAPLE tests the stage from before the step, so a swinging payload can
+            # "arrive" and be out of the 2 cm ball again when the call returns.)
+            current = self.entities.pos(held) if held else self.commander.eef_pos()
+            if np.linalg.norm(current - target) < REACH_THRESHOLD:
                 result.completed = True
                 return
 
@@ -430,7 +444,7 @@ class RobosuiteBackend:
             target, goal_yaw = self._grasp_pose(inputs["object"], inputs["offset"], inputs["yaw"], clip=False)
             return bool(
                 np.linalg.norm(self.commander.eef_pos() - target) < REACH_THRESHOLD
-                and self._yaw_ok(goal_yaw)
+                and self._yaw_ok(goal_yaw, inputs["object"])
                 and self.commander.gripper_command_state() > 0.0
                 and self.observe("holding", inputs["object"]))
         if name == "atomic":

@@ -201,6 +201,11 @@ class Entities:
         period = 2 * np.pi / order
         return float((heading + period / 2) % period - period / 2)
 
+    def yaw_period(self, entity: str) -> float | None:
+        """Rotation after which the entity looks the same (None: round, any heading will do)."""
+        order = YAW_SYMMETRY.get(entity, 1)
+        return None if order == 0 else 2 * np.pi / order
+
     def graspable(self, entity: str) -> bool:
         return entity in self._geoms
 
