@@ -12,6 +12,15 @@ the horizon (150 atomic steps).
 
 Seeds 1337..1356 (the validation seeds). The search uses training seeds 100.. so the reported
 rate is measured on seeds it did not tune on.
+
+Measured (robosuite 1.5.2, MaplePandaGripper, GRASP_CLOSE_STEPS 4), HANDSET below:
+  lift  100 % (20/20), mean 18.5 atomic steps
+  pnp    90 % (18/20), mean 29.1 steps (fails 1348: the can slips while swung; 1353: the
+         longest carry, reach runs out of its 15 steps)
+  stack 100 % (20/20), mean 27.4 steps
+PickPlaceCan's drop point (0.045, 0.33, 1.0) is inside the success quadrant robosuite 1.5's
+PickPlace tests for the can (bin2 x in (0, 0.195), y in (0.28, 0.525), z below 0.9 after the
+fall), at lift height so the reach needs no descent; the can is grasped 2 cm above its centre.
 """
 from __future__ import annotations
 

@@ -38,6 +38,9 @@ def test_env_resets_and_runs_primitives(name):
             assert r.fault is None and r.steps >= 1 and len(r.rewards) == r.steps
             assert all(np.isfinite(r.rewards)) and r.target is not None
         assert isinstance(backend.success(), bool)
+        # MAPLE's dense rewards are normalised to at most reward_scale (5) per step (Wipe's
+        # force penalty can make it negative)
+        assert max(r for res in results for r in res.rewards) <= 5.0 + 1e-9
         if name != "Lift":  # grasp + reach is Lift's whole solution; it solves no other task
             assert backend.success() is False
     finally:
