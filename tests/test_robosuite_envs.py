@@ -93,3 +93,21 @@ def test_peg_in_hole_alignment_and_success_test():
         assert backend.success() and env.reward() == pytest.approx(5.0)
     finally:
         backend.close()
+
+
+def test_cleanup_spam_can_be_dropped_into_the_bin():
+    """grasp -> reach over the bin -> open puts the spam in the bin (the bin's walls and floor
+    are where the in_bin test expects them)."""
+    backend = make("Cleanup")
+    try:
+        backend.reset(1)
+        assert backend.run_primitive("grasp", {"object": "spam", "offset": np.zeros(3), "yaw": 0.0}, 150).completed
+        over_bin = {"frame": "none", "offset": np.array([-0.175, -0.175, 0.12])}  # bin at table-local (-.175, -.175)
+        assert backend.run_primitive("reach", over_bin, 150).completed
+        for _ in range(2):
+            backend.run_primitive("open", {}, 150)
+        spam = backend.observe("pos", "spam")
+        assert backend.env.in_bin(spam) and spam[2] < 0.85
+        assert not backend.success()  # the jello has not been pushed yet
+    finally:
+        backend.close()
