@@ -76,10 +76,14 @@ def approach_stage(current, goal, lift_height, yaw_ok, was_lifted=False):
 class Approach:
     """approach_stage with the one bit of memory a call keeps (whether it has been LIFTED)."""
 
-    def __init__(self, goal, lift_height):
+    def __init__(self, goal, lift_height, direct=False):
         self.goal, self.lift_height, self.was_lifted = np.asarray(goal, float), lift_height, False
+        self.direct = direct
 
     def __call__(self, current, yaw_ok=True):
+        if self.direct:  # MAPLE's reach_osc: the goal every step
+            near = np.linalg.norm(self.goal - np.asarray(current, float)) < REACH_THRESHOLD
+            return ("REACHED" if near and yaw_ok else "DIRECT"), self.goal
         stage, waypoint = approach_stage(current, self.goal, self.lift_height, yaw_ok, self.was_lifted)
         self.was_lifted |= stage == "LIFTED"
         return stage, waypoint
@@ -312,7 +316,7 @@ class RobosuiteBackend:
         carry = self.commander.eef_pos() - self.entities.pos(held) if held else np.zeros(3)
         yaw = self.commander.eef_yaw()  # MAPLE's reach keeps the heading it starts with
         gripper = 0.0  # hold the gripper command: squeezing harder would delay the release in open
-        approach = Approach(target, self.settings.lift_height)
+        approach = Approach(target, self.settings.lift_height, direct=self.settings.defaults.direct_reach)
         while result.steps < limit:
             current = self.entities.pos(held) if held else self.commander.eef_pos()
             _, waypoint = approach(current)

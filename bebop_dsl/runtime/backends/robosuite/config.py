@@ -44,6 +44,9 @@ class EnvDefaults:
     table_offset: tuple | None = None  # None: the env takes no table_offset argument
     extra_kwargs: dict = field(default_factory=dict)
     entities: tuple = ()
+    # MAPLE's Door uses reach_osc instead of reach: straight to the goal, no lift/hover stages
+    # (a gripper holding the handle cannot rise to lift height first).
+    direct_reach: bool = False
 
 
 def _shift(box, dx):
@@ -59,7 +62,7 @@ ENV_DEFAULTS: dict[str, EnvDefaults] = {
         "Door", "OSC_POSITION", (-0.075, 0.0, 0.8),
         ((-0.25, -0.25, 0.90), (0.05, 0.05, 1.20)), ((-0.25, -0.25, 0.90), (0.05, 0.05, 1.20)),
         ((-0.25, -0.25, 0.90), (0.05, 0.05, 1.20)), ((-0.25, -0.25, 0.90), (0.05, 0.05, 1.20)),
-        1.15, entities=("door", "handle")),
+        1.15, entities=("door", "handle"), direct_reach=True),
     "PickPlaceCan": EnvDefaults(
         "PickPlaceCan", "OSC_POSITION_YAW", (-0.075, 0.0, 0.8),
         ((-0.15, -0.50, 0.82), (0.15, 0.50, 1.02)), ((-0.15, -0.50, 0.82), (0.15, 0.50, 0.88)),
