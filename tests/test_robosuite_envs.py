@@ -38,6 +38,9 @@ def test_env_resets_and_runs_primitives(name):
             assert r.fault is None and r.steps >= 1 and len(r.rewards) == r.steps
             assert all(np.isfinite(r.rewards)) and r.target is not None
         assert isinstance(backend.success(), bool)
+        # MAPLE's dense rewards are normalised to at most reward_scale (5) per step (Wipe's
+        # force penalty can make it negative)
+        assert max(r for res in results for r in res.rewards) <= 5.0 + 1e-9
         if name != "Lift":  # grasp + reach is Lift's whole solution; it solves no other task
             assert backend.success() is False
     finally:
@@ -88,5 +91,23 @@ def test_peg_in_hole_alignment_and_success_test():
         env.sim.forward()
         assert backend.observe("align_cos", "peg") > 0.99 and backend.observe("align_dist", "peg") < 0.01
         assert backend.success() and env.reward() == pytest.approx(5.0)
+    finally:
+        backend.close()
+
+
+def test_cleanup_spam_can_be_dropped_into_the_bin():
+    """grasp -> reach over the bin -> open puts the spam in the bin (the bin's walls and floor
+    are where the in_bin test expects them)."""
+    backend = make("Cleanup")
+    try:
+        backend.reset(1)
+        assert backend.run_primitive("grasp", {"object": "spam", "offset": np.zeros(3), "yaw": 0.0}, 150).completed
+        over_bin = {"frame": "none", "offset": np.array([-0.175, -0.175, 0.12])}  # bin at table-local (-.175, -.175)
+        assert backend.run_primitive("reach", over_bin, 150).completed
+        for _ in range(2):
+            backend.run_primitive("open", {}, 150)
+        spam = backend.observe("pos", "spam")
+        assert backend.env.in_bin(spam) and spam[2] < 0.85
+        assert not backend.success()  # the jello has not been pushed yet
     finally:
         backend.close()

@@ -26,10 +26,11 @@ PUSH_DELTA_SCALE = np.array([0.25, 0.25, 0.05])  # MAPLE push delta_xyz_scale (d
 PUSH_PRESS_DEPTH = 0.02  # m: the push stroke runs this much below its start height
 ATOMIC_MAX_MOVE = 0.05  # m per atomic step (the OSC output_max)
 ATOMIC_MAX_TURN = 0.5  # rad per atomic step
-# Measured on robosuite 1.5.2 at 10 Hz (bench/grasp_steps.py): the gripper command integrates
-# by 0.2 per step, so closing needs several steps before the pads squeeze the object.
+# Measured on robosuite 1.5.2 at 10 Hz with MaplePandaGripper (0.5 per step, world.py;
+# bench/grasp_steps.py). With robosuite 1.5's own PandaGripper (0.2 per step) the pads touch
+# only on the 6th closing step, and a 4-step open no longer releases a firmly held object.
 GRASP_SETTLE_STEPS = 0  # steps at the grasp pose with the gripper still open
-GRASP_CLOSE_STEPS = 6  # closing steps: the pads first touch the Lift cube on the 6th (-1 -> +0.2)
+GRASP_CLOSE_STEPS = 4  # closing steps: the pads touch the Lift cube on the 3rd (bench/grasp_steps.py), +1 to squeeze
 OPEN_STEPS = 4
 
 STEP_LIMITS = {"reach": 15, "grasp": 20, "push": 20, "push_to": 20, "open": 4, "atomic": 1}
@@ -75,10 +76,14 @@ def approach_stage(current, goal, lift_height, yaw_ok, was_lifted=False):
 class Approach:
     """approach_stage with the one bit of memory a call keeps (whether it has been LIFTED)."""
 
-    def __init__(self, goal, lift_height):
+    def __init__(self, goal, lift_height, direct=False):
         self.goal, self.lift_height, self.was_lifted = np.asarray(goal, float), lift_height, False
+        self.direct = direct
 
     def __call__(self, current, yaw_ok=True):
+        if self.direct:  # MAPLE's reach_osc: the goal every step
+            near = np.linalg.norm(self.goal - np.asarray(current, float)) < REACH_THRESHOLD
+            return ("REACHED" if near and yaw_ok else "DIRECT"), self.goal
         stage, waypoint = approach_stage(current, self.goal, self.lift_height, yaw_ok, self.was_lifted)
         self.was_lifted |= stage == "LIFTED"
         return stage, waypoint
@@ -286,10 +291,20 @@ class RobosuiteBackend:
         goal_yaw = wrap_half_turn(self._yaw(obj) + float(yaw)) if self.commander.uses_yaw else 0.0
         return target, goal_yaw
 
-    def _yaw_ok(self, goal_yaw: float) -> bool:
+    def _yaw_ok(self, goal_yaw: float, obj: str | None = None) -> bool:
+        """Gripper heading within YAW_TOLERANCE of `goal_yaw`, up to the gripper's half-turn
+        symmetry and, if `obj` is given, the object's own (a cube's quarter turn: its reported
+        heading may jump by pi/2 when it sits near ±pi/4, yet the grasp is the same)."""
         if not self.commander.uses_yaw:
             return True
-        return abs(yaw_error(goal_yaw, self.commander.eef_yaw())) <= YAW_TOLERANCE
+        period = np.pi
+        if obj is not None and obj != "none":
+            obj_period = self.entities.yaw_period(self._entity(obj))
+            if obj_period is None:
+                return True
+            period = min(period, obj_period)
+        err = (goal_yaw - self.commander.eef_yaw() + period / 2) % period - period / 2
+        return abs(err) <= YAW_TOLERANCE
 
     def _run_reach(self, inputs, limit, result):
         """Lift, move over, descend. A held object (not the gripper) is brought to the target."""
@@ -300,13 +315,17 @@ class RobosuiteBackend:
         # goal does not chase the object's sway in the fingers.
         carry = self.commander.eef_pos() - self.entities.pos(held) if held else np.zeros(3)
         yaw = self.commander.eef_yaw()  # MAPLE's reach keeps the heading it starts with
-        gripper = 0.0  # hold the gripper command: squeezing harder would make open (4 steps) too short
-        approach = Approach(target, self.settings.lift_height)
+        gripper = 0.0  # hold the gripper command: squeezing harder would delay the release in open
+        approach = Approach(target, self.settings.lift_height, direct=self.settings.defaults.direct_reach)
         while result.steps < limit:
             current = self.entities.pos(held) if held else self.commander.eef_pos()
-            stage, waypoint = approach(current)
+            _, waypoint = approach(current)
             self._step(result, waypoint + carry, yaw, gripper)
-            if stage == "REACHED":  # MAPLE tests the stage set at the start of the step
+            # Arrival is tested after the step, on the fresh state, exactly as primitive_done
+            # tests it. (MAPLE tests the stage from before the step, so a swinging payload can
+            # "arrive" and be out of the 2 cm ball again when the call returns.)
+            current = self.entities.pos(held) if held else self.commander.eef_pos()
+            if np.linalg.norm(current - target) < REACH_THRESHOLD:
                 result.completed = True
                 return
 
@@ -429,7 +448,7 @@ class RobosuiteBackend:
             target, goal_yaw = self._grasp_pose(inputs["object"], inputs["offset"], inputs["yaw"], clip=False)
             return bool(
                 np.linalg.norm(self.commander.eef_pos() - target) < REACH_THRESHOLD
-                and self._yaw_ok(goal_yaw)
+                and self._yaw_ok(goal_yaw, inputs["object"])
                 and self.commander.gripper_command_state() > 0.0
                 and self.observe("holding", inputs["object"]))
         if name == "atomic":
