@@ -21,6 +21,10 @@ from bebop_dsl.runtime.backends.robosuite.controller import (
 from bebop_dsl.runtime.backends.robosuite.world import Entities, make_env
 
 REACH_THRESHOLD = 0.02  # m: MAPLE's reach_threshold, used by every "arrived" test
+# m: "arrived" for an object carried in the fingers. A payload sways and the loaded arm sags by a
+# few centimetres, so the gripper's 2 cm ball is stricter than the carry itself can be; the task's
+# own success test (and the planner's goal threshold, 5-8 cm) judges the placement.
+CARRY_THRESHOLD = 0.05
 LIFT_HYSTERESIS = 0.06  # m: how far below lift height a call that was LIFTED stays LIFTED
 PUSH_DELTA_SCALE = np.array([0.25, 0.25, 0.05])  # MAPLE push delta_xyz_scale (delta input in [-1, 1])
 PUSH_PRESS_DEPTH = 0.02  # m: the push stroke runs this much below its start height
@@ -328,6 +332,8 @@ class RobosuiteBackend:
             if np.linalg.norm(current - target) < REACH_THRESHOLD:
                 result.completed = True
                 return
+        # out of steps: a carried object close enough still counts as delivered (CARRY_THRESHOLD)
+        result.completed = held is not None and bool(np.linalg.norm(self.entities.pos(held) - target) < CARRY_THRESHOLD)
 
     def _run_grasp(self, inputs, limit, result):
         """Approach open, settle, close. Heading relative to the object's heading."""
@@ -443,7 +449,7 @@ class RobosuiteBackend:
             target = self._reach_target(inputs["frame"], inputs["offset"])
             held = self._held_entity()
             current = self.entities.pos(held) if held else self.commander.eef_pos()
-            return bool(np.linalg.norm(current - target) < REACH_THRESHOLD)
+            return bool(np.linalg.norm(current - target) < (CARRY_THRESHOLD if held else REACH_THRESHOLD))
         if name == "grasp":
             target, goal_yaw = self._grasp_pose(inputs["object"], inputs["offset"], inputs["yaw"], clip=False)
             return bool(

@@ -64,7 +64,7 @@ ENV_DEFAULTS: dict[str, EnvDefaults] = {
         ((-0.25, -0.25, 0.90), (0.05, 0.05, 1.20)), ((-0.25, -0.25, 0.90), (0.05, 0.05, 1.20)),
         1.15, entities=("door", "handle"), direct_reach=True),
     "PickPlaceCan": EnvDefaults(
-        "PickPlaceCan", "OSC_POSITION_YAW", (-0.075, 0.0, 0.8),
+        "MaplePickPlaceCan", "OSC_POSITION_YAW", (-0.075, 0.0, 0.8),
         ((-0.15, -0.50, 0.82), (0.15, 0.50, 1.02)), ((-0.15, -0.50, 0.82), (0.15, 0.50, 0.88)),
         ((-0.15, -0.50, 0.82), (0.15, 0.50, 0.88)), ((-0.15, -0.50, 0.75), (0.15, 0.50, 1.15)),
         1.0, extra_kwargs={"bin1_pos": (0.0, -0.25, 0.8), "bin2_pos": (0.0, 0.28, 0.8)},
