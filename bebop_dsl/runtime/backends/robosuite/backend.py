@@ -289,7 +289,9 @@ class RobosuiteBackend:
         The call clips the aim into grasp_bounds (the afforded region, MAPLE); the completion
         test does not (`clip=False`), since once lifted the object is legitimately above it.
         """
-        target = self._pos(obj) + np.asarray(offset, float)
+        # The offset is in the object's frame (its heading), as reach offsets are in their
+        # frame's: "this side of the nut, where its handle is" holds whatever the nut's yaw.
+        target = self._pos(obj) + _rz(self._yaw(obj)) @ np.asarray(offset, float)
         if clip:
             target = np.clip(target, *self.settings.grasp_bounds)
         goal_yaw = wrap_half_turn(self._yaw(obj) + float(yaw)) if self.commander.uses_yaw else 0.0
@@ -343,6 +345,10 @@ class RobosuiteBackend:
         arrived, settled, closed = False, 0, 0
         while result.steps < limit:
             if not arrived:
+                # Closed loop on the object until arrival: objects placed by a reset are still
+                # dropping onto the table (the round nut by 6 cm), and pushes move them.
+                target, goal_yaw = self._grasp_pose(inputs["object"], inputs["offset"], inputs["yaw"])
+                approach.goal = target
                 # The heading turns during the whole approach (the OSC decouples it from
                 # position), so it is normally right by the time the gripper descends.
                 stage, waypoint = approach(self.commander.eef_pos(), self._yaw_ok(goal_yaw))

@@ -101,7 +101,23 @@ def make_env(settings: BackendSettings):
     env = suite.make(d.robosuite_name, **kwargs)
     if settings.name == "PickPlaceCan":
         _move_bins(env)
+    if settings.name == "NutAssemblyRound":
+        _move_pegs(env, settings.table_offset)
     return env
+
+
+# Pegs relative to the table top centre. robosuite 1.5 fixes them in world coordinates
+# (x = 0.23) whatever the table offset; the paper's goal `nut at none (0.125, -0.1, 0)` (origin
+# = MAPLE's table at x = -0.075) puts the round peg 0.125 m in front of the table centre, so
+# the pegs are moved there, with the table, as in the paper's scene.
+MAPLE_PEG_OFFSETS = {"peg1": (0.125, 0.1, 0.05), "peg2": (0.125, -0.1, 0.05)}
+
+
+def _move_pegs(env, table_offset):
+    model = env.sim.model
+    for body, offset in MAPLE_PEG_OFFSETS.items():
+        model.body_pos[model.body_name2id(body)] = np.asarray(table_offset, float) + offset
+    env.sim.forward()
 
 
 def _move_bins(env):
