@@ -25,6 +25,11 @@ REACH_THRESHOLD = 0.02  # m: MAPLE's reach_threshold, used by every "arrived" te
 # few centimetres, so the gripper's 2 cm ball is stricter than the carry itself can be; the task's
 # own success test (and the planner's goal threshold, 5-8 cm) judges the placement.
 CARRY_THRESHOLD = 0.05
+# Parts of fixtures (a door's handle) rather than free objects: the hand meets the door panel
+# before both finger pads can close on the lever, and turning or pulling it needs the fingers
+# hooked on it, not a pinch. A grasp of one is done when the gripper closed at its pose (the
+# paper's reference code tests exactly that for every grasp).
+FIXTURE_PARTS = {"handle"}
 LIFT_HYSTERESIS = 0.06  # m: how far below lift height a call that was LIFTED stays LIFTED
 PUSH_DELTA_SCALE = np.array([0.25, 0.25, 0.05])  # MAPLE push delta_xyz_scale (delta input in [-1, 1])
 PUSH_PRESS_DEPTH = 0.02  # m: the push stroke runs this much below its start height
@@ -154,6 +159,7 @@ class RobosuiteBackend:
         self.env.reset()
         self.entities.refresh_ids()
         self._faulted = None
+        self._last_reach = None  # ((frame, offset), goal) of the latest reach call
         self._episode_steps = 0
 
     def close(self) -> None:
@@ -316,6 +322,7 @@ class RobosuiteBackend:
         """Lift, move over, descend. A held object (not the gripper) is brought to the target."""
         target = self._reach_target(inputs["frame"], inputs["offset"])
         result.target = target
+        self._last_reach = ((inputs["frame"], tuple(np.asarray(inputs["offset"], float))), target)
         held = self._held_entity()
         # Carry vector from the object to the gripper, frozen at the start of the call so the
         # goal does not chase the object's sway in the fingers.
@@ -342,16 +349,20 @@ class RobosuiteBackend:
         target, goal_yaw = self._grasp_pose(inputs["object"], inputs["offset"], inputs["yaw"])
         result.target = target
         approach = Approach(target, self.settings.lift_height)
-        arrived, settled, closed = False, 0, 0
+        arrived, descending, settled, closed = False, False, 0, 0
         while result.steps < limit:
             if not arrived:
-                # Closed loop on the object until arrival: objects placed by a reset are still
-                # dropping onto the table (the round nut by 6 cm), and pushes move them.
-                target, goal_yaw = self._grasp_pose(inputs["object"], inputs["offset"], inputs["yaw"])
-                approach.goal = target
+                if not descending:
+                    # Follow the object until the descent: objects placed by a reset are still
+                    # dropping onto the table (the round nut by 6 cm). From then on the aim is
+                    # fixed: the fingers touching a door handle turn it, and chasing it would
+                    # push it down.
+                    target, goal_yaw = self._grasp_pose(inputs["object"], inputs["offset"], inputs["yaw"])
+                    approach.goal = target
                 # The heading turns during the whole approach (the OSC decouples it from
                 # position), so it is normally right by the time the gripper descends.
                 stage, waypoint = approach(self.commander.eef_pos(), self._yaw_ok(goal_yaw))
+                descending = stage in ("HOVERING", "REACHED", "DIRECT")
                 arrived = stage == "REACHED"
                 if not arrived:
                     self._step(result, waypoint, goal_yaw, -1.0)
@@ -452,7 +463,13 @@ class RobosuiteBackend:
                 return True
             return self.commander.gripper_command_state() < 0.0 and self._held_entity() is None
         if name == "reach":
-            target = self._reach_target(inputs["frame"], inputs["offset"])
+            # After a call, judge arrival at the goal that call aimed at: a frame the reach
+            # itself moves (turning a door handle) must not move the goalpost.
+            key = (inputs["frame"], tuple(np.asarray(inputs["offset"], float)))
+            if calls >= 1 and self._last_reach is not None and self._last_reach[0] == key:
+                target = self._last_reach[1]
+            else:
+                target = self._reach_target(inputs["frame"], inputs["offset"])
             held = self._held_entity()
             current = self.entities.pos(held) if held else self.commander.eef_pos()
             return bool(np.linalg.norm(current - target) < (CARRY_THRESHOLD if held else REACH_THRESHOLD))
@@ -462,7 +479,7 @@ class RobosuiteBackend:
                 np.linalg.norm(self.commander.eef_pos() - target) < REACH_THRESHOLD
                 and self._yaw_ok(goal_yaw, inputs["object"])
                 and self.commander.gripper_command_state() > 0.0
-                and self.observe("holding", inputs["object"]))
+                and (self.observe("holding", inputs["object"]) or self._entity(inputs["object"]) in FIXTURE_PARTS))
         if name == "atomic":
             target, thing, goal_yaw = self._atomic_goal(inputs)
             return bool(np.linalg.norm(thing - target) < REACH_THRESHOLD
