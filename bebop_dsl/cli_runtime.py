@@ -48,8 +48,13 @@ def _values(tree: dict, params_file: str | None, assignments: tuple[str, ...]):
               help="Run on BehaviorTree.CPP and publish the live tree to Groot2 on PORT (default 1667). "
                    'Needs pip install "bebop-dsl[btcpp]".')
 @click.option("--tick-delay", type=click.FloatRange(min=0), default=0.0, help="With --groot: pause after each tick (seconds) so a person can follow.")
+@click.option("--video", type=click.Path(dir_okay=False), metavar="FILE.mp4|FILE.gif",
+              help="Record the episodes offscreen (MUJOCO_GL=osmesa on a CPU; Debian package libosmesa6).")
+@click.option("--camera", default="frontview", show_default=True, help="Camera for --video.")
+@click.option("--video-size", default="480x360", show_default=True, metavar="WxH", help="Frame size for --video.")
 @click.option("--json", "as_json", is_flag=True, help="Print one JSON object (episodes and summary) instead of text.")
-def run_command(tree_path, episodes, seed, params_file, assignments, no_affordances, groot, tick_delay, as_json):
+def run_command(tree_path, episodes, seed, params_file, assignments, no_affordances, groot, tick_delay,
+                video, camera, video_size, as_json):
     """Play TREE (a compiled tree.json or a tuned.json) on its backend.
 
     Parameters take their defaults from the tree, then values from --params, then --set.
@@ -75,6 +80,10 @@ def run_command(tree_path, episodes, seed, params_file, assignments, no_affordan
     seeds = [seed + k for k in range(episodes)]
     if groot is not None:
         results = _run_with_groot(tree, tree_path, values, seeds, groot, tick_delay, show)
+    elif video:
+        results = _run_with_video(tree, tree_path, values, seeds, video, camera, video_size, not no_affordances)
+        for result in results:
+            show(result)
     else:
         policy = _policy(tree, tree_path)
         policy.values = values
@@ -92,6 +101,34 @@ def run_command(tree_path, episodes, seed, params_file, assignments, no_affordan
     else:
         click.echo(f"success {summary['success_rate']:.0%} over {summary['episodes']} episodes   "
                    f"mean reward {summary['mean_reward']:.2f}   mean steps {summary['mean_steps']:.1f}")
+
+
+def _run_with_video(tree, tree_path, values, seeds, path, camera, size, use_affordances):
+    from bebop_dsl.runtime import video
+
+    problem = video.check_video_path(path)
+    try:
+        width, height = (int(v) for v in size.lower().split("x"))
+    except ValueError:
+        raise click.BadParameter(f"expected WIDTHxHEIGHT, e.g. 480x360, not {size!r}", param_hint="--video-size")
+    if problem:
+        raise click.BadParameter(problem, param_hint="--video")
+    video.ensure_offscreen_gl()
+    from bebop_dsl.runtime.backend import make_backend
+    from bebop_dsl.runtime.policy import Policy
+
+    try:
+        backend = make_backend(tree["backend"], tree["env"], tree["objects"], render=True)
+    except BackendConfigError as exc:
+        raise BebopError([Diagnostic(tree_path, None, None, f"{exc.key or 'env'}: {exc}")]) from None
+    policy = Policy(tree, backend=backend, values=values)
+    policy.use_affordances = use_affordances
+    try:
+        results, frames = video.record_episodes(policy, seeds, path, width, height, camera)
+    finally:
+        policy.close()
+    click.echo(f"wrote {path} ({frames} frames)", err=True)
+    return results
 
 
 def _run_with_groot(tree, tree_path, values, seeds, port, tick_delay, show):

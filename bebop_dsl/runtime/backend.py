@@ -54,12 +54,17 @@ class Backend(Protocol):
     def close(self) -> None: ...
 
 
-def make_backend(name: str, env: dict, objects: dict) -> Backend:
-    """Create the backend a tree names. Imports lazily: robosuite is slow to import."""
+def make_backend(name: str, env: dict, objects: dict, render: bool = False) -> Backend:
+    """Create the backend a tree names. Imports lazily: robosuite is slow to import.
+
+    `render=True` asks for offscreen rendering (videos); backends that cannot render refuse it.
+    """
     if name == "robosuite":
         from bebop_dsl.runtime.backends.robosuite import RobosuiteBackend
 
-        return RobosuiteBackend(env, objects)
+        return RobosuiteBackend(env, objects, render=render)
+    if render:
+        raise BackendConfigError(f"the {name} backend cannot render videos", "backend")
     if name == "toy":
         from bebop_dsl.runtime.backends.toy import ToyBackend
 

@@ -94,3 +94,46 @@ def read_video(path: str) -> list[np.ndarray]:
         frames.append(cv2.cvtColor(frame, cv2.COLOR_BGR2RGB))
     capture.release()
     return frames
+
+
+OUTCOME_FRAMES = 10  # how long (in frames) the outcome stays on screen after an episode
+
+
+def record_episodes(policy, seeds: list[int], path: str, width: int = 480, height: int = 360,
+                    camera: str = "frontview", fps: int = 10):
+    """Play `seeds` with `policy` (its backend made with render=True) into the video at `path`.
+
+    One frame per atomic step, captioned with the task, seed and running primitive; each
+    episode ends on its outcome. Returns (episode results, number of frames written).
+    """
+    backend = policy.backend
+    writer = VideoWriter(path, fps)
+    title = policy.tree.get("task", "")
+    state = {"seed": None, "doing": "reset"}
+    run_primitive = backend.run_primitive
+
+    def frame(*extra: str) -> None:
+        image = backend.render_frame(width, height, camera)
+        writer.add(caption(image, [f"{title}  seed {state['seed']}", state["doing"], *extra]))
+
+    def running(name, inputs, max_steps):
+        subject = inputs.get("object") or inputs.get("frame") or ""
+        state["doing"] = f"{name} {subject}".strip()
+        return run_primitive(name, inputs, max_steps)
+
+    backend.run_primitive = running  # this backend instance only, while recording
+    backend.on_step = frame
+    results = []
+    try:
+        for seed in seeds:
+            state.update(seed=seed, doing="start")
+            result = policy.run_episode(seed)
+            results.append(result)
+            state["doing"] = f"tree {result.status}, {result.steps} steps"
+            outcome = "SUCCESS" if result.success else ("FAULT: " + result.fault if result.fault else "not solved")
+            for _ in range(OUTCOME_FRAMES):
+                frame(outcome)
+    finally:
+        del backend.run_primitive
+        backend.on_step = None
+    return results, writer.close()

@@ -116,15 +116,23 @@ class RobosuiteBackend:
     }
     step_limits = STEP_LIMITS
 
-    def __init__(self, env: dict, objects: dict):
+    def __init__(self, env: dict, objects: dict, render: bool = False):
         self.settings: BackendSettings = parse_env(env)
         self.bindings = self._parse_objects(objects, self.settings)
-        self.env = make_env(self.settings)
+        self.env = make_env(self.settings, offscreen=render)
         self.env.reset()
         self.entities = Entities(self.env, self.settings)
         self.commander = ArmCommander(self.env, self.settings)
         self._faulted: str | None = None
         self._episode_steps = 0
+        self._last_reach = None
+        # Called after every atomic step (e.g. to record a video frame); None: nothing.
+        self.on_step = None
+
+    def render_frame(self, width: int = 480, height: int = 360, camera: str = "frontview"):
+        """An RGB image of the scene now (needs render=True: an offscreen OpenGL context)."""
+        image = self.env.sim.render(width=width, height=height, camera_name=camera)
+        return np.ascontiguousarray(image[::-1])  # MuJoCo's rows run bottom-up
 
     # ------------------------------------------------------------------ setup
     @staticmethod
@@ -235,6 +243,8 @@ class RobosuiteBackend:
             raise SimulationFault(f"exception in env.step: {type(exc).__name__}: {exc}") from exc
         result.steps += 1
         self._episode_steps += 1
+        if self.on_step is not None:
+            self.on_step()
         try:
             self._check_sim()
             if not math.isfinite(reward):

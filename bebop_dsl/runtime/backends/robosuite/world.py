@@ -64,7 +64,7 @@ def arm_controller_config():
     return cfg
 
 
-def make_env(settings: BackendSettings):
+def make_env(settings: BackendSettings, offscreen: bool = False):
     """Create the robosuite env for `settings` (MAPLE §0 settings, no renderer, soft resets)."""
     import robosuite as suite
 
@@ -73,7 +73,7 @@ def make_env(settings: BackendSettings):
     d = settings.defaults
     kwargs = dict(
         robots="Panda", controller_configs=arm_controller_config(), has_renderer=False,
-        has_offscreen_renderer=False, use_camera_obs=False, use_object_obs=True,
+        has_offscreen_renderer=offscreen, use_camera_obs=False, use_object_obs=True,
         hard_reset=False, reward_shaping=True, ignore_done=True, control_freq=settings.control_freq,
         horizon=settings.horizon, reward_scale=settings.reward_scale,
         # The model is built once (soft resets), and building it draws from env.rng too (Lift's
