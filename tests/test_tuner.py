@@ -62,6 +62,15 @@ def test_resume_refuses_a_changed_search(tmp_path):
         Tuner(toy_tree(), tmp_path / "run", config()).run()
 
 
+def test_two_tuners_cannot_share_a_run_folder(tmp_path):
+    first = Tuner(toy_tree(), tmp_path / "run", config(budget_evals=2))
+    first._setup(resume=False)  # holds the folder, as a running tuner does
+    with pytest.raises(BebopError, match="another bebop tune is running"):
+        Tuner(toy_tree(), tmp_path / "run", config()).run(resume=True)
+    first._lock_file.close()
+    Tuner(toy_tree(), tmp_path / "run", config(budget_evals=2)).run(resume=True)
+
+
 def test_budget_in_steps_and_stop_on_success(tmp_path):
     summary = Tuner(toy_tree(), tmp_path / "a", config(budget_evals=None, budget_steps=600)).run()
     assert summary["training_steps"] >= 600 and "step budget" in summary["stopped"]

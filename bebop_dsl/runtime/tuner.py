@@ -163,8 +163,21 @@ class Tuner:
                 self._open_stage(index + 1)
 
     # --- the loop -------------------------------------------------------------------
+    def _lock(self) -> None:
+        """Hold the run folder for this process: two tuners appending to one journal would
+        interleave their records. The lock goes with the process, even after kill -9."""
+        import fcntl
+
+        self._lock_file = open(self.out / ".lock", "w")
+        try:
+            fcntl.flock(self._lock_file, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            raise BebopError([Diagnostic(str(self.out), None, None,
+                                         "another bebop tune is running in this run folder")]) from None
+
     def _setup(self, resume: bool) -> None:
         self.out.mkdir(parents=True, exist_ok=True)
+        self._lock()
         digest = tree_digest(self.tree)
         if self.journal.exists() and not resume:
             raise BebopError([Diagnostic(str(self.out), None, None,
@@ -237,7 +250,12 @@ class Tuner:
         return None
 
     def run(self, resume: bool = False) -> dict[str, Any]:
-        self._setup(resume)
+        try:
+            self._setup(resume)
+        except BaseException:
+            if getattr(self, "_lock_file", None) is not None:
+                self._lock_file.close()
+            raise
         started = time.monotonic() - self.state.elapsed
         reason = self._done()
         try:
@@ -279,6 +297,7 @@ class Tuner:
                 reason = self._done()
         finally:
             self.write_outputs(reason or "interrupted")
+            self._lock_file.close()  # releases the run folder
         return self.summary(reason)
 
     # --- outputs --------------------------------------------------------------------
