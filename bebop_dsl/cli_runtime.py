@@ -237,6 +237,8 @@ def tune_command(tree_path, out_dir, resume_dir, config_file, budget_steps, budg
         raise BebopError([Diagnostic(tree_path, None, None, f"{exc.key or 'env'}: {exc}")]) from None
     try:
         summary = tuner.run(resume=bool(resume_dir))
+    except BackendConfigError as exc:
+        raise BebopError([Diagnostic(tree_path, None, None, f"{exc.key or 'env'}: {exc}")]) from None
     except KeyboardInterrupt:
         click.echo(f"interrupted: {tuner.state.evaluations} evaluations are safe in {out_dir}/journal.jsonl; "
                    f"continue with: bebop tune --resume {out_dir}", err=True)

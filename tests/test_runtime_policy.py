@@ -47,3 +47,15 @@ def test_affordance_switch_changes_only_the_training_reward(policy):
     without = policy.run_episode(1)
     assert without.dense_reward == with_penalty.dense_reward
     assert without.reward == pytest.approx(with_penalty.reward + with_penalty.affordance_penalty)
+
+
+def test_a_tree_asking_for_what_the_backend_lacks_is_refused_when_bound():
+    from bebop_dsl.runtime.backend import BackendConfigError
+
+    tree = json.loads((FIXTURES / "toy_lift.json").read_text())
+    tree["root"]["children"][0]["check"] = {"call": "temperature", "args": [{"obj": "cube"}]}
+    tree["root"]["children"][1]["children"][1]["primitive"] = "teleport"
+    with pytest.raises(BackendConfigError) as err:
+        Policy(tree)
+    assert "node n1 (cube at none (0, 0, 0.1)) uses the observable 'temperature'" in str(err.value)
+    assert "runs the primitive 'teleport', which the toy backend does not have" in str(err.value)

@@ -23,8 +23,8 @@ import numpy as np
 import py_trees
 from py_trees.common import Status
 
-from bebop_dsl.runtime.backend import Backend, PrimitiveResult, make_backend
-from bebop_dsl.runtime.expr import Evaluator
+from bebop_dsl.runtime.backend import Backend, BackendConfigError, PrimitiveResult, make_backend
+from bebop_dsl.runtime.expr import Evaluator, observables_used
 from bebop_dsl.runtime.params import ParameterValues
 
 FAILURE_PENALTY = 500.0
@@ -143,6 +143,38 @@ _COMPOSITES = {
 }
 
 
+def _nodes(node: dict):
+    yield node
+    for child in node.get("children", []):
+        yield from _nodes(child)
+
+
+def mismatches(tree: dict, backend: Backend) -> list[str]:
+    """What the tree asks of the backend that it does not have (empty when they fit).
+
+    Checked when a tree is bound, so a hand-edited or foreign tree.json fails with a clear
+    message instead of deep inside an episode."""
+    problems = []
+    for node in _nodes(tree["root"]):
+        where = f"node {node['id']} ({node.get('label', node['name'])})"
+        expressions = [node.get("check")] + list(node.get("inputs", {}).values())
+        for name in sorted(observables_used(expressions)):
+            if name not in backend.observables:
+                problems.append(f"{where} uses the observable {name!r}, which the {backend.name} backend does not have")
+        if node["type"] == "action":
+            primitive = node["primitive"]
+            if primitive not in backend.primitives:
+                problems.append(f"{where} runs the primitive {primitive!r}, which the {backend.name} backend does not have")
+            elif set(node["inputs"]) != set(backend.primitives[primitive]):
+                problems.append(f"{where} gives {primitive} the inputs {sorted(node['inputs'])}, "
+                                f"but it takes {sorted(backend.primitives[primitive])}")
+    for primitive, regions in tree.get("affordances", {}).items():
+        for name in sorted(observables_used([r["center"] for r in regions])):
+            if name not in backend.observables:
+                problems.append(f"the {primitive} affordance uses the observable {name!r}, which the backend does not have")
+    return problems
+
+
 class BoundTree:
     """A tree.json dict bound to a backend and parameter values, without any tick engine.
 
@@ -160,6 +192,9 @@ class BoundTree:
     def __init__(self, tree: dict, backend: Backend | None = None, values: ParameterValues | None = None):
         self.tree = tree
         self.backend = backend or make_backend(tree["backend"], tree["env"], tree["objects"])
+        problems = mismatches(tree, self.backend)
+        if problems:
+            raise BackendConfigError("; ".join(problems), "tree")
         self.values = values or ParameterValues(tree["parameters"])
         self.horizon = int(tree["env"]["horizon"])
         self.use_affordances = True  # False: the affordance penalty is left out of `reward`
