@@ -38,8 +38,8 @@ def _fmt_steps(value) -> str:
 
 def table_markdown(table: dict[tuple[str, str], list[dict]]) -> str:
     lines = [
-        "| task | method | reps | solved | steps to 95 % (mean ± std, solved runs) | per run | final validation success | wall time per run |",
-        "|---|---|---|---|---|---|---|---|",
+        "| task | method | reps | solved | steps to 95 % (mean ± std, solved runs) | mean, unsolved at their budget (lower bound) | per run | final validation success | wall time per run |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     keys = sorted(table, key=lambda k: (TASK_ORDER.index(k[0]) if k[0] in TASK_ORDER else 99, k[1]))
     for task, method in keys:
@@ -53,7 +53,9 @@ def table_markdown(table: dict[tuple[str, str], list[dict]]) -> str:
         final = ", ".join(f"{f:.0%}" if f is not None else "—" for f in finals)
         wall = statistics.mean(r["summary"]["wall_seconds"] for r in runs)
         summary = f"{_fmt_steps(mean)} ± {_fmt_steps(std)}" if mean is not None else "not solved"
-        lines.append(f"| {task} | {method} | {len(runs)} | {len(solved)}/{len(runs)} | {summary} | {per_run} | {final} | {wall / 60:.1f} min |")
+        bounded = statistics.mean(s if s is not None else r["summary"]["training_steps"] for s, r in zip(steps, runs))
+        bound = f"{'≥ ' if len(solved) < len(runs) else ''}{bounded:,.0f}"
+        lines.append(f"| {task} | {method} | {len(runs)} | {len(solved)}/{len(runs)} | {summary} | {bound} | {per_run} | {final} | {wall / 60:.1f} min |")
     return "\n".join(lines)
 
 
