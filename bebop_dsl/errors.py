@@ -81,3 +81,27 @@ class BebopError(Exception):
 
     def __str__(self) -> str:  # pragma: no cover - trivial
         return self.render()
+
+
+def read_text(path: str) -> str:
+    """Read a user file, turning every I/O problem into a BebopError about that file."""
+    from pathlib import Path
+
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise BebopError([Diagnostic(path, None, None, "no such file")]) from None
+    except IsADirectoryError:
+        raise BebopError([Diagnostic(path, None, None, "is a directory, expected a file")]) from None
+    except UnicodeDecodeError as err:
+        raise BebopError([Diagnostic(path, None, None, f"not UTF-8 text ({err.reason} at byte {err.start})")]) from None
+    except OSError as err:
+        raise BebopError([Diagnostic(path, None, None, f"cannot read: {err.strerror}")]) from None
+
+
+def did_you_mean(name: str, known) -> str:
+    """' (did you mean 'x'?)' for the closest known name, or ''."""
+    import difflib
+
+    close = difflib.get_close_matches(str(name), list(known), n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import jsonschema
 
-from bebop_dsl.errors import BebopError, Diagnostic
+from bebop_dsl.errors import BebopError, Diagnostic, read_text
 
 SCHEMA_PATH = Path(__file__).resolve().parent / "schema" / "tree.schema.json"
 
@@ -60,12 +60,7 @@ def validate_tree(doc, path: str = "<tree>") -> dict:
 def load_tree(path) -> dict:
     """Read, parse and validate a tree.json file; BebopError on any problem."""
     shown = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise BebopError([Diagnostic(shown, None, None, "no such file")]) from None
-    except (OSError, UnicodeDecodeError) as err:
-        raise BebopError([Diagnostic(shown, None, None, f"cannot read tree file: {err}")]) from None
+    text = read_text(shown)
     try:
         doc = json.loads(text)
     except json.JSONDecodeError as err:

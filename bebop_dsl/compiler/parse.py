@@ -15,7 +15,7 @@ import lark
 from lark import Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
-from bebop_dsl.errors import BebopError, Diagnostic
+from bebop_dsl.errors import BebopError, Diagnostic, read_text
 from bebop_dsl.compiler import model as m
 
 GRAMMAR_DIR = Path(__file__).resolve().parent.parent / "grammar"
@@ -505,13 +505,4 @@ def _task(name_token, domain, envs, initially, rest, path) -> m.Task:
 
 def read_source(path: str) -> str:
     """Read a user file, turning I/O problems into a BebopError."""
-    try:
-        return Path(path).read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise BebopError([Diagnostic(path, None, None, "no such file")]) from None
-    except IsADirectoryError:
-        raise BebopError([Diagnostic(path, None, None, "is a directory, expected a file")]) from None
-    except UnicodeDecodeError as err:
-        raise BebopError([Diagnostic(path, None, None, f"not UTF-8 text ({err.reason} at byte {err.start})")]) from None
-    except OSError as err:
-        raise BebopError([Diagnostic(path, None, None, f"cannot read: {err.strerror}")]) from None
+    return read_text(path)

@@ -13,7 +13,7 @@ from typing import Any
 
 import yaml
 
-from bebop_dsl.errors import BebopError, Diagnostic
+from bebop_dsl.errors import BebopError, Diagnostic, did_you_mean, read_text
 
 
 @dataclass(frozen=True)
@@ -68,10 +68,7 @@ def validate(data: dict[str, Any], source: str, positions: dict[str, tuple[int, 
         line, col = positions.get(key, (None, None))
         field = by_name.get(key)
         if field is None:
-            import difflib
-
-            close = difflib.get_close_matches(str(key), list(by_name), n=1)
-            hint = f" (did you mean {close[0]!r}?)" if close else f" (known: {', '.join(by_name)})"
+            hint = did_you_mean(key, by_name) or f" (known: {', '.join(by_name)})"
             diagnostics.append(Diagnostic(source, line, col, f"unknown setting {key!r}{hint}"))
             continue
         allowed = _types(field)
@@ -105,10 +102,7 @@ def validate(data: dict[str, Any], source: str, positions: dict[str, tuple[int, 
 
 def load_config(path: str | Path) -> TuneConfig:
     path = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise BebopError([Diagnostic(path, None, None, f"cannot read config: {exc.strerror}")]) from None
+    text = read_text(path)
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
         data = yaml.safe_load(text)

@@ -15,7 +15,7 @@ from typing import Any, Iterable, Mapping
 
 import numpy as np
 
-from bebop_dsl.errors import BebopError, Diagnostic
+from bebop_dsl.errors import BebopError, Diagnostic, did_you_mean, read_text
 
 
 class ParameterValues:
@@ -79,7 +79,7 @@ class ParameterValues:
                 return [f"{name} takes {len(members)} values ({', '.join(members)}), not {value!r}"]
             targets = list(zip(members, value))
         else:
-            return [f"unknown parameter {name!r}{_suggest(name, list(self.specs) + list(self.groups))}"]
+            return [f"unknown parameter {name!r}{did_you_mean(name, list(self.specs) + list(self.groups))}"]
         problems = [p for n, v in targets if (p := self.problem(n, v))]
         if not problems:
             for n, v in targets:
@@ -88,23 +88,13 @@ class ParameterValues:
         return problems
 
 
-def _suggest(name: str, known: list[str]) -> str:
-    import difflib
-
-    close = difflib.get_close_matches(name, known, n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
-
-
 # --- params files -----------------------------------------------------------------------
 
 def load_params_file(path: str | Path, values: ParameterValues) -> None:
     """Apply a JSON params file: {"name": value, ...}; a tuned.json/best.json may wrap it
     as {"parameters": {...}} or {"params": {...}}."""
     path = str(path)
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as exc:
-        raise BebopError([Diagnostic(path, None, None, f"cannot read params file: {exc.strerror}")]) from None
+    text = read_text(path)
     try:
         data = json.loads(text)
     except json.JSONDecodeError as exc:
