@@ -11,6 +11,11 @@ from bebop_dsl.errors import BebopError, Diagnostic
 from bebop_dsl.runtime.backend import BackendConfigError
 
 
+def _tree_error(tree_path: str, exc: BackendConfigError) -> BebopError:
+    """A tree the backend cannot run: a user error about that tree file."""
+    return BebopError([Diagnostic(tree_path, None, None, f"{exc.key or 'env'}: {exc}")])
+
+
 def _load_tree(path: str) -> dict:
     from bebop_dsl.treefile import load_tree
 
@@ -23,7 +28,7 @@ def _policy(tree: dict, tree_path: str):
     try:
         return Policy(tree)
     except BackendConfigError as exc:
-        raise BebopError([Diagnostic(tree_path, None, None, f"{exc.key or 'env'}: {exc}")]) from None
+        raise _tree_error(tree_path, exc) from None
 
 
 def _values(tree: dict, params_file: str | None, assignments: tuple[str, ...]):
@@ -120,7 +125,7 @@ def _run_with_video(tree, tree_path, values, seeds, path, camera, size, use_affo
     try:
         backend = make_backend(tree["backend"], tree["env"], tree["objects"], render=True)
     except BackendConfigError as exc:
-        raise BebopError([Diagnostic(tree_path, None, None, f"{exc.key or 'env'}: {exc}")]) from None
+        raise _tree_error(tree_path, exc) from None
     policy = Policy(tree, backend=backend, values=values)
     policy.use_affordances = use_affordances
     try:
@@ -141,7 +146,7 @@ def _run_with_groot(tree, tree_path, values, seeds, port, tick_delay, show):
     try:
         backend = make_backend(tree["backend"], tree["env"], tree["objects"])
     except BackendConfigError as exc:
-        raise BebopError([Diagnostic(tree_path, None, None, f"{exc.key or 'env'}: {exc}")]) from None
+        raise _tree_error(tree_path, exc) from None
     click.echo(f"publishing to Groot2 on port {port} (connect Groot2's monitor to localhost:{port})", err=True)
     try:
         return run_with_groot(tree, seeds, port, backend=backend, values=values, tick_delay=tick_delay, on_episode=show)
@@ -204,7 +209,7 @@ def tune_command(tree_path, out_dir, resume_dir, config_file, budget_steps, budg
       bebop tune lift.json --cascaded --out runs/lift-c
       bebop tune --resume runs/lift-0
     """
-    from bebop_dsl.runtime.config import TuneConfig, load_config, validate
+    from bebop_dsl.runtime.config import TuneConfig, load_config
     from bebop_dsl.runtime.tuner import Tuner
     from bebop_dsl.runtime.evaluation import EvaluationStrategy
 
@@ -234,11 +239,11 @@ def tune_command(tree_path, out_dir, resume_dir, config_file, budget_steps, budg
     try:
         tuner = Tuner(tree, out_dir, config, progress=_progress(quiet or as_json))
     except BackendConfigError as exc:
-        raise BebopError([Diagnostic(tree_path, None, None, f"{exc.key or 'env'}: {exc}")]) from None
+        raise _tree_error(tree_path, exc) from None
     try:
         summary = tuner.run(resume=bool(resume_dir))
     except BackendConfigError as exc:
-        raise BebopError([Diagnostic(tree_path, None, None, f"{exc.key or 'env'}: {exc}")]) from None
+        raise _tree_error(tree_path, exc) from None
     except KeyboardInterrupt:
         click.echo(f"interrupted: {tuner.state.evaluations} evaluations are safe in {out_dir}/journal.jsonl; "
                    f"continue with: bebop tune --resume {out_dir}", err=True)

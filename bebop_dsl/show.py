@@ -1,7 +1,6 @@
 """Render a tree.json document for people: unicode text (py_trees style), JSON or Graphviz dot."""
 from __future__ import annotations
 
-import json
 
 SYMBOLS = {"sequence": "[-]", "sequence_memory": "{-}", "fallback": "[o]", "condition": "-?-", "action": "-->"}
 

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import argparse
 import multiprocessing
-import time
 
 
 def steps_per_second(n_steps: int) -> float:

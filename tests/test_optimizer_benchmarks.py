@@ -7,7 +7,6 @@ with these exact seeds (see the comment at each assertion), so they fail only if
 import math
 
 import numpy as np
-import pytest
 
 from bebop_dsl.runtime.optimizer import Optimizer
 from bebop_dsl.runtime.space import Categorical, Integer, Real, SearchSpace

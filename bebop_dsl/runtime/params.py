@@ -131,7 +131,7 @@ def parse_literal(text: str) -> tuple[Any, int | None]:
 
     Returns (value, None), or (None, column) of the first thing it could not read.
     """
-    pos, items, depth, in_tuple = 0, [], 0, False
+    pos, items, in_tuple = 0, [], False
     tokens = []
     while pos < len(text):
         m = _TOKEN.match(text, pos)
