@@ -40,6 +40,8 @@ ATOMIC_MAX_TURN = 0.5  # rad per atomic step
 # only on the 6th closing step, and a 4-step open no longer releases a firmly held object.
 GRASP_SETTLE_STEPS = 0  # steps at the grasp pose with the gripper still open
 GRASP_CLOSE_STEPS = 4  # closing steps: the pads touch the Lift cube on the 3rd (bench/grasp_steps.py), +1 to squeeze
+GRASP_SQUEEZE_STEPS = 2  # closing steps with both pads on the object before a grasp is done
+GRASP_MAX_CLOSE_STEPS = 8  # closing steps after which a grasp ends, held or not
 OPEN_STEPS = 4
 
 STEP_LIMITS = {"reach": 15, "grasp": 20, "push": 20, "push_to": 20, "open": 4, "atomic": 1}
@@ -359,7 +361,7 @@ class RobosuiteBackend:
         target, goal_yaw = self._grasp_pose(inputs["object"], inputs["offset"], inputs["yaw"])
         result.target = target
         approach = Approach(target, self.settings.lift_height)
-        arrived, descending, settled, closed = False, False, 0, 0
+        arrived, descending, settled, closed, held_for = False, False, 0, 0, 0
         while result.steps < limit:
             if not arrived:
                 if not descending:
@@ -383,7 +385,12 @@ class RobosuiteBackend:
                 continue
             closed += 1
             self._step(result, target, goal_yaw, 1.0)
-            if closed >= GRASP_CLOSE_STEPS:
+            held_for = held_for + 1 if self.observe("holding", inputs["object"]) else 0
+            # A thin part (the nut's 2 cm rim) is touched later than a cube and is not yet
+            # pinched when the pads first touch it: keep closing until it has been held for
+            # GRASP_SQUEEZE_STEPS. (The Lift cube is touched on the 3rd closing step, so its
+            # grasp still ends after GRASP_CLOSE_STEPS.)
+            if closed >= GRASP_CLOSE_STEPS and (held_for >= GRASP_SQUEEZE_STEPS or closed >= GRASP_MAX_CLOSE_STEPS):
                 result.completed = True
                 return
 
@@ -485,11 +492,15 @@ class RobosuiteBackend:
             return bool(np.linalg.norm(current - target) < (CARRY_THRESHOLD if held else REACH_THRESHOLD))
         if name == "grasp":
             target, goal_yaw = self._grasp_pose(inputs["object"], inputs["offset"], inputs["yaw"], clip=False)
+            holding = self.observe("holding", inputs["object"])
+            # A held object is pulled into the fingers as they close (a ring pinched at its
+            # rim tilts and slides by a few cm): held, the pose test is the carry's 5 cm ball.
+            tolerance = CARRY_THRESHOLD if holding else REACH_THRESHOLD
             return bool(
-                np.linalg.norm(self.commander.eef_pos() - target) < REACH_THRESHOLD
+                np.linalg.norm(self.commander.eef_pos() - target) < tolerance
                 and self._yaw_ok(goal_yaw, inputs["object"])
                 and self.commander.gripper_command_state() > 0.0
-                and (self.observe("holding", inputs["object"]) or self._entity(inputs["object"]) in FIXTURE_PARTS))
+                and (holding or self._entity(inputs["object"]) in FIXTURE_PARTS))
         if name == "atomic":
             target, thing, goal_yaw = self._atomic_goal(inputs)
             return bool(np.linalg.norm(thing - target) < REACH_THRESHOLD

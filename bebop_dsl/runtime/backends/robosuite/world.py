@@ -135,9 +135,13 @@ def _move_bins(env):
 
 
 # Rotational symmetry order about the vertical axis (0: round, no heading). Entities not
-# listed have none (order 1): door, handle, round_nut (its handle), peg (tip vs. body), hole, bin.
+# listed have none (order 1): door, handle, peg (tip vs. body), hole, bin.
+# The round nut counts as round: its ring (an octagon of walls) can be pinched anywhere, so
+# grasp offsets and headings for it are in the world frame, as in MAPLE. In its own frame (to
+# grasp the handle, which points in a random direction) the wrist would have to turn up to a
+# quarter turn, and that missed the grasp's 20-step limit in half the episodes.
 YAW_SYMMETRY = {"cube": 4, "cubeA": 4, "cubeB": 4, "can": 0, "spam": 2, "jello": 2, "centroid": 0,
-                "round_peg": 0}
+                "round_peg": 0, "round_nut": 0}
 
 
 def _yaw_of_matrix(mat: np.ndarray) -> float:
