@@ -228,3 +228,30 @@ def test_injected_fault_ends_the_call_and_reset_recovers(lift, tmp_path, monkeyp
 def test_raw_step_rate_baseline():
     stats = raw_step_rate(LIFT_ENV, n_steps=20)
     assert stats["steps"] == 20 and stats["ms_per_step"] > 0
+
+
+NUT_ENV = {"name": "NutAssemblyRound", "horizon": 150, "controller": "OSC_POSITION_YAW",
+           "origin": [-0.075, 0.0, 0.8], "lift_height": 0.95}
+NUT_OBJECTS = {"nut": {"binding": "round_nut", "tags": ["graspable"]},
+               "peg": {"binding": "round_peg", "tags": []}}
+
+
+def test_round_nut_is_pinched_at_its_rim_in_the_world_frame_and_lifted():
+    """The nut's grasp frame is the world's (its ring can be pinched anywhere), so one offset
+    means the same rim pinch whatever yaw the reset drew; the grasp keeps closing until the
+    thin rim is held, and the nut comes up with the gripper."""
+    nut = RobosuiteBackend(NUT_ENV, NUT_OBJECTS)
+    try:
+        assert nut.observe("yaw", "nut") == 0.0
+        grasp = {"object": "nut", "offset": np.array([0.0, 0.05, 0.0]), "yaw": 0.0}
+        lifted = 0
+        for seed in (1337, 1338, 1339):
+            nut.reset(seed)
+            result = nut.run_primitive("grasp", grasp, 150)
+            assert result.fault is None and result.steps <= STEP_LIMITS["grasp"]
+            done = nut.primitive_done("grasp", grasp, 1)
+            nut.run_primitive("reach", {"frame": "none", "offset": np.array([0.0, 0.0, 0.15])}, 150)
+            lifted += done and nut.observe("holding", "nut") and nut.observe("pos", "nut")[2] > 0.87
+        assert lifted == 3
+    finally:
+        nut.close()
