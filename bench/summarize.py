@@ -15,6 +15,8 @@ import math
 import statistics
 from pathlib import Path
 
+import yaml
+
 ROOT = Path(__file__).resolve().parent.parent
 BEGIN, END = "<!-- reproduce:begin -->", "<!-- reproduce:end -->"
 TASK_ORDER = ["lift", "pnp", "stack", "nut", "door", "cleanup", "peg", "wipe"]
@@ -28,7 +30,10 @@ def load_runs(runs: Path) -> dict[tuple[str, str], list[dict]]:
         summary = json.loads(summary_path.read_text())
         with open(run_dir / "curve.csv", newline="") as f:
             curve = [row for row in csv.DictReader(f)]
-        table.setdefault((task, method), []).append({"rep": run_dir.name, "summary": summary, "curve": curve})
+        config_path = run_dir / "config.yaml"
+        config = yaml.safe_load(config_path.read_text()) if config_path.exists() else {}
+        table.setdefault((task, method), []).append(
+            {"rep": run_dir.name, "summary": summary, "curve": curve, "budget": (config or {}).get("budget_steps")})
     return table
 
 
@@ -38,8 +43,8 @@ def _fmt_steps(value) -> str:
 
 def table_markdown(table: dict[tuple[str, str], list[dict]]) -> str:
     lines = [
-        "| task | method | reps | solved | steps to 95 % (mean ± std, solved runs) | mean, unsolved at their budget (lower bound) | per run | final validation success | wall time per run |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| task | method | reps | solved | steps to 95 % (mean ± std, solved runs) | mean, unsolved at their budget (lower bound) | per run | final validation success | step budget | wall time per run |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     keys = sorted(table, key=lambda k: (TASK_ORDER.index(k[0]) if k[0] in TASK_ORDER else 99, k[1]))
     for task, method in keys:
@@ -52,10 +57,11 @@ def table_markdown(table: dict[tuple[str, str], list[dict]]) -> str:
         finals = [((r["summary"].get("best_validation") or {}).get("success_rate")) for r in runs]
         final = ", ".join(f"{f:.0%}" if f is not None else "—" for f in finals)
         wall = statistics.mean(r["summary"]["wall_seconds"] for r in runs)
+        budgets = ", ".join(sorted({f"{r['budget'] / 1000:g}k" if r["budget"] else "—" for r in runs}))
         summary = f"{_fmt_steps(mean)} ± {_fmt_steps(std)}" if mean is not None else "not solved"
         bounded = statistics.mean(s if s is not None else r["summary"]["training_steps"] for s, r in zip(steps, runs))
         bound = f"{'≥ ' if len(solved) < len(runs) else ''}{bounded:,.0f}"
-        lines.append(f"| {task} | {method} | {len(runs)} | {len(solved)}/{len(runs)} | {summary} | {bound} | {per_run} | {final} | {wall / 60:.1f} min |")
+        lines.append(f"| {task} | {method} | {len(runs)} | {len(solved)}/{len(runs)} | {summary} | {bound} | {per_run} | {final} | {budgets} | {wall / 60:.1f} min |")
     return "\n".join(lines)
 
 
