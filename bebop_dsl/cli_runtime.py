@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+import signal
 import sys
 from pathlib import Path
 
@@ -154,6 +155,19 @@ def _run_with_groot(tree, tree_path, values, seeds, port, tick_delay, show):
         backend.close()
 
 
+def _stop_like_ctrl_c() -> None:
+    """Make `kill PID` (SIGTERM) and Ctrl-C end a run the same way: outputs written, exit 130.
+
+    A shell starts background jobs with SIGINT ignored, and Python's default for SIGTERM is to
+    die without running `finally` blocks; a long tuning run should stop cleanly either way.
+    """
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, interrupt)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def _progress(quiet: bool):
     def show(record: dict) -> None:
         if quiet:
@@ -240,6 +254,7 @@ def tune_command(tree_path, out_dir, resume_dir, config_file, budget_steps, budg
         tuner = Tuner(tree, out_dir, config, progress=_progress(quiet or as_json))
     except BackendConfigError as exc:
         raise _tree_error(tree_path, exc) from None
+    _stop_like_ctrl_c()
     try:
         summary = tuner.run(resume=bool(resume_dir))
     except BackendConfigError as exc:

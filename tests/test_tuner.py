@@ -122,3 +122,27 @@ def test_kill_9_mid_run_loses_no_finished_evaluation(tmp_path):
     assert resumed[: len(survived)] == survived  # nothing finished was lost or redone
     assert [r[0] for r in resumed] == list(range(max(30, len(survived))))
     assert resumed[:30] == evaluations(tmp_path / "whole")[:30]
+
+
+def test_sigterm_stops_a_cli_run_cleanly_and_resume_continues(tmp_path):
+    """`kill PID` on `bebop tune` (e.g. a background run, which ignores Ctrl-C) ends it like
+    Ctrl-C: exit 130, outputs written, the journal intact; --resume goes on from there."""
+    tree = str(FIXTURES / "toy_lift.json")
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    run = tmp_path / "stopped"
+    command = [sys.executable, "-m", "bebop_dsl", "tune", tree, "--out", str(run), "--budget-evals", "400", "--quiet"]
+    proc = subprocess.Popen(command, env=env, stderr=subprocess.PIPE, text=True)
+    journal = run / "journal.jsonl"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and (not journal.exists() or journal.read_text().count("\n") < 6):
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGTERM)
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr
+    assert "Traceback" not in stderr and f"bebop tune --resume {run}" in stderr
+    summary = json.loads((run / "summary.json").read_text())
+    done = len(evaluations(run))
+    assert summary["stopped"] == "interrupted" and summary["evaluations"] == done and 5 <= done < 400
+    subprocess.run([sys.executable, "-m", "bebop_dsl", "tune", "--resume", str(run), "--budget-evals", str(done + 3),
+                    "--quiet"], env=env, check=True, capture_output=True)
+    assert [r[0] for r in evaluations(run)] == list(range(done + 3))
