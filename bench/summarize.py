@@ -57,7 +57,7 @@ def table_markdown(table: dict[tuple[str, str], list[dict]]) -> str:
         finals = [((r["summary"].get("best_validation") or {}).get("success_rate")) for r in runs]
         final = ", ".join(f"{f:.0%}" if f is not None else "—" for f in finals)
         wall = statistics.mean(r["summary"]["wall_seconds"] for r in runs)
-        budgets = ", ".join(sorted({f"{r['budget'] / 1000:g}k" if r["budget"] else "—" for r in runs}))
+        budgets = ", ".join(f"{r['budget']:,}" if r["budget"] else "—" for r in runs)
         summary = f"{_fmt_steps(mean)} ± {_fmt_steps(std)}" if mean is not None else "not solved"
         bounded = statistics.mean(s if s is not None else r["summary"]["training_steps"] for s, r in zip(steps, runs))
         bound = f"{'≥ ' if len(solved) < len(runs) else ''}{bounded:,.0f}"
