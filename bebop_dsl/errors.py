@@ -17,7 +17,9 @@ a command line argument), leave ``line`` as ``None`` and render as ``path: error
 """
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Iterable
 
 
@@ -85,8 +87,6 @@ class BebopError(Exception):
 
 def read_text(path: str) -> str:
     """Read a user file, turning every I/O problem into a BebopError about that file."""
-    from pathlib import Path
-
     try:
         return Path(path).read_text(encoding="utf-8")
     except FileNotFoundError:
@@ -101,7 +101,5 @@ def read_text(path: str) -> str:
 
 def did_you_mean(name: str, known) -> str:
     """' (did you mean 'x'?)' for the closest known name, or ''."""
-    import difflib
-
     close = difflib.get_close_matches(str(name), list(known), n=1)
     return f" (did you mean {close[0]!r}?)" if close else ""

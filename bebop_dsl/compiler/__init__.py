@@ -8,12 +8,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from bebop_dsl.errors import BebopError
+from bebop_dsl.errors import BebopError, read_text
 from bebop_dsl.compiler import model
 from bebop_dsl.compiler.check import check_domain, check_task
 from bebop_dsl.compiler.emit import dumps, emit_tree
 from bebop_dsl.compiler.expand import expand
-from bebop_dsl.compiler.parse import parse_domain, parse_task, read_source
+from bebop_dsl.compiler.parse import parse_domain, parse_task
 from bebop_dsl.compiler.plan import plan
 from bebop_dsl.compiler.trim import trim
 
@@ -65,8 +65,8 @@ def compile_texts(sources: Sources) -> dict:
 
 
 def read_sources(domain_path: str, task_path: str | None = None) -> Sources:
-    domain_text = read_source(domain_path)
-    task_text = read_source(task_path) if task_path is not None else None
+    domain_text = read_text(domain_path)
+    task_text = read_text(task_path) if task_path is not None else None
     return Sources(Path(domain_path).as_posix(), domain_text,
                    Path(task_path).as_posix() if task_path else None, task_text)
 

@@ -15,7 +15,7 @@ import lark
 from lark import Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
 
-from bebop_dsl.errors import BebopError, Diagnostic, read_text
+from bebop_dsl.errors import BebopError, Diagnostic
 from bebop_dsl.compiler import model as m
 
 GRAMMAR_DIR = Path(__file__).resolve().parent.parent / "grammar"
@@ -501,8 +501,3 @@ def _task(name_token, domain, envs, initially, rest, path) -> m.Task:
         path=path,
         pos=_pos_of(name_token),
     )
-
-
-def read_source(path: str) -> str:
-    """Read a user file, turning I/O problems into a BebopError."""
-    return read_text(path)

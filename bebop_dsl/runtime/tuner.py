@@ -119,6 +119,7 @@ class Tuner:
         if not self.space.names:
             raise BebopError([Diagnostic(str(self.out), None, None, "the tree has no learnable parameters: nothing to tune")])
         self.journal = Journal(self.out / "journal.jsonl")
+        self._lock_file = None  # held while run() owns the folder (_lock)
         self.stage_trees = cascade(tree) if config.cascaded else [tree]
         self.executor = executor or make_executor(self.stage_trees, config.workers, config.affordances, backend,
                                                   kind=config.executor, address=config.address)
@@ -253,7 +254,7 @@ class Tuner:
         try:
             self._setup(resume)
         except BaseException:
-            if getattr(self, "_lock_file", None) is not None:
+            if self._lock_file is not None:
                 self._lock_file.close()
             raise
         started = time.monotonic() - self.state.elapsed
