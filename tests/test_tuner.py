@@ -124,6 +124,27 @@ def test_kill_9_mid_run_loses_no_finished_evaluation(tmp_path):
     assert resumed[:30] == evaluations(tmp_path / "whole")[:30]
 
 
+def test_an_interrupt_while_a_record_is_written_still_counts_that_record(tmp_path, monkeypatch):
+    """Ctrl-C landing between the journal write and the bookkeeping must not leave the summary
+    one evaluation short of the journal (it did: CI saw 10 counted, 11 journaled)."""
+    appended = []
+    original = Journal.append
+
+    def append_then_interrupt(self, record):
+        original(self, record)
+        appended.append(record["kind"])
+        if appended.count("evaluation") == 5:
+            signal.raise_signal(signal.SIGINT)  # arrives right after the line is on disk
+
+    monkeypatch.setattr(Journal, "append", append_then_interrupt)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    with pytest.raises(KeyboardInterrupt):
+        Tuner(toy_tree(), tmp_path / "run", config()).run()
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert summary["stopped"] == "interrupted"
+    assert summary["evaluations"] == len(evaluations(tmp_path / "run")) == 5
+
+
 def test_sigterm_stops_a_cli_run_cleanly_and_resume_continues(tmp_path):
     """`kill PID` on `bebop tune` (e.g. a background run, which ignores Ctrl-C) ends it like
     Ctrl-C: exit 130, outputs written, the journal intact; --resume goes on from there."""

@@ -22,7 +22,10 @@ import csv
 import hashlib
 import json
 import math
+import signal
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -289,8 +292,9 @@ class Tuner:
                     "elapsed": time.monotonic() - started,
                     "seconds": {"suggest": round(suggest_seconds, 4), "validation": round(validation_seconds, 4)},
                 }
-                self.journal.append(record)
-                self._record_outcome(stage, record)
+                with _signals_held():  # the journal and the summary must count the same evaluations
+                    self.journal.append(record)
+                    self._record_outcome(stage, record)
                 self._write_curve()
                 if validation is not None:
                     self._write_best()
@@ -337,6 +341,28 @@ class Tuner:
         self._write_curve()
         _write_json(self.out / "summary.json", self.summary(reason))
         plot_curve(self.state.curve, self.out / "curve.png", title=self.tree.get("task", ""))
+
+
+@contextmanager
+def _signals_held():
+    """Hold Ctrl-C and SIGTERM for the duration of the block, then deliver them.
+
+    An interrupt between writing a journal record and counting it would leave a summary one
+    evaluation short of the journal; held, the signal arrives just after, with its usual effect
+    (including none, when it is ignored).
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield  # signal handlers can only be set (and only run) in the main thread
+        return
+    held: list[int] = []
+    previous = {sig: signal.signal(sig, lambda signum, frame: held.append(signum)) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler if handler is not None else signal.SIG_DFL)
+        for sig in dict.fromkeys(held):
+            signal.raise_signal(sig)
 
 
 def _write_json(path: Path, data: Any) -> None:
