@@ -111,3 +111,22 @@ def test_cleanup_spam_can_be_dropped_into_the_bin():
         assert not backend.success()  # the jello has not been pushed yet
     finally:
         backend.close()
+
+
+def test_stack_pays_maple_stages_for_pressing_red_onto_green_and_for_letting_go():
+    """MAPLE's Stack reward (the paper's): lifted red touching green pays 2.5 while held and
+    4.5 once released, × reward_scale / 3. Upstream 1.5 pays nothing for the held contact."""
+    backend = make("Stack")
+    try:
+        backend.reset(1)
+        grasp = backend.run_primitive("grasp", {"object": "cubeA", "offset": np.zeros(3), "yaw": 0.0}, 150)
+        assert grasp.fault is None and backend.success() is False
+        # the target lies 1.5 cm inside green, so the held cube ends pressed onto it
+        press = backend.run_primitive("reach", {"frame": "cubeB", "offset": np.array([0, 0, 0.03])}, 150)
+        assert press.rewards[-1] == pytest.approx(2.5 * 5.0 / 3.0)
+        assert max(press.rewards[:-1]) < 2.5 * 5.0 / 3.0 - 1.0  # carried above green: lift + align only
+        assert backend.success() is False  # still held
+        release = backend.run_primitive("open", {}, 150)
+        assert release.rewards[-1] == pytest.approx(4.5 * 5.0 / 3.0) and backend.success() is True
+    finally:
+        backend.close()

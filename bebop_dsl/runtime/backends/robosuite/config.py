@@ -75,7 +75,7 @@ ENV_DEFAULTS: dict[str, EnvDefaults] = {
         ((-0.10, -0.30, 0.80), (0.20, 0.30, 0.85)), ((-0.10, -0.30, 0.75), (0.20, 0.30, 1.00)),
         0.95, horizon=300, table_offset=(0.05, 0.0, 0.8), entities=("centroid",)),
     "Stack": EnvDefaults(
-        "Stack", "OSC_POSITION_YAW", (0.0, 0.0, 0.8), _shift(_MAPLE_BOUNDS, 0.075),
+        "MapleStack", "OSC_POSITION_YAW", (0.0, 0.0, 0.8), _shift(_MAPLE_BOUNDS, 0.075),
         _shift(_MAPLE_GRASP_BOUNDS, 0.075), _shift(_MAPLE_GRASP_BOUNDS, 0.075),
         _shift(_MAPLE_POSITION_LIMITS, 0.075), 0.95, entities=("cubeA", "cubeB")),
     "NutAssemblyRound": EnvDefaults(
