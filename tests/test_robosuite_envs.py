@@ -130,3 +130,21 @@ def test_stack_pays_maple_stages_for_pressing_red_onto_green_and_for_letting_go(
         assert release.rewards[-1] == pytest.approx(4.5 * 5.0 / 3.0) and backend.success() is True
     finally:
         backend.close()
+
+
+def test_a_hooked_door_lever_is_grasped_within_the_step_limit_and_judged_at_its_aim():
+    """The lever cannot be pinched: the grasp hooks it (ends after the plain close, without
+    waiting for a pinch) and, since closing fingers press the lever down, its completion is
+    judged at the pose the call aimed at. Before, seed 1337 took 20 steps and was not done."""
+    backend = RobosuiteBackend({"name": "Door", "controller": "OSC_POSITION_YAW"},
+                               {e: {"binding": e, "tags": []} for e in ENTITIES["Door"]})
+    hook = {"object": "handle", "offset": np.array([0.02, 0.0, 0.01]), "yaw": 0.8}
+    try:
+        backend.reset(1337)
+        result = backend.run_primitive("grasp", hook, 20)
+        assert result.completed and result.steps < 20
+        assert backend.observe("holding", "handle") is False  # hooked, not pinched
+        assert backend.primitive_done("grasp", hook, 1)
+        assert not backend.primitive_done("grasp", dict(hook, yaw=0.0), 1)  # another aim: judged afresh
+    finally:
+        backend.close()

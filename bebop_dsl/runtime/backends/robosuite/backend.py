@@ -128,6 +128,7 @@ class RobosuiteBackend:
         self._faulted: str | None = None
         self._episode_steps = 0
         self._last_reach = None
+        self._last_fixture_grasp = None
         # Called after every atomic step (e.g. to record a video frame); None: nothing.
         self.on_step = None
 
@@ -170,6 +171,7 @@ class RobosuiteBackend:
         self.entities.refresh_ids()
         self._faulted = None
         self._last_reach = None  # ((frame, offset), goal) of the latest reach call
+        self._last_fixture_grasp = None  # ((part, offset, yaw), aim) of the latest grasp of a fixture part
         self._episode_steps = 0
 
     def close(self) -> None:
@@ -362,6 +364,9 @@ class RobosuiteBackend:
         result.target = target
         approach = Approach(target, self.settings.lift_height)
         arrived, descending, settled, closed, held_for = False, False, 0, 0, 0
+        # A fixture part (the door's lever) is hooked, not pinched: nothing will ever be held,
+        # so its grasp ends after the plain close instead of waiting for a pinch.
+        fixture = self._entity(inputs["object"]) in FIXTURE_PARTS
         while result.steps < limit:
             if not arrived:
                 if not descending:
@@ -390,8 +395,10 @@ class RobosuiteBackend:
             # pinched when the pads first touch it: keep closing until it has been held for
             # GRASP_SQUEEZE_STEPS. (The Lift cube is touched on the 3rd closing step, so its
             # grasp still ends after GRASP_CLOSE_STEPS.)
-            if closed >= GRASP_CLOSE_STEPS and (held_for >= GRASP_SQUEEZE_STEPS or closed >= GRASP_MAX_CLOSE_STEPS):
+            if closed >= GRASP_CLOSE_STEPS and (fixture or held_for >= GRASP_SQUEEZE_STEPS or closed >= GRASP_MAX_CLOSE_STEPS):
                 result.completed = True
+                if fixture:
+                    self._last_fixture_grasp = (_grasp_key(inputs), target)
                 return
 
     def _push_stroke(self, result, limit, start, end, goal_yaw):
@@ -492,6 +499,10 @@ class RobosuiteBackend:
             return bool(np.linalg.norm(current - target) < (CARRY_THRESHOLD if held else REACH_THRESHOLD))
         if name == "grasp":
             target, goal_yaw = self._grasp_pose(inputs["object"], inputs["offset"], inputs["yaw"], clip=False)
+            # Hooking a lever presses it down as the fingers close: after a call, judge the
+            # pose against the aim that call fixed, as for a reach (the part moved, not the aim).
+            if calls >= 1 and self._last_fixture_grasp is not None and self._last_fixture_grasp[0] == _grasp_key(inputs):
+                target = self._last_fixture_grasp[1]
             holding = self.observe("holding", inputs["object"])
             # A held object is pulled into the fingers as they close (a ring pinched at its
             # rim tilts and slides by a few cm): held, the pose test is the carry's 5 cm ball.
@@ -506,6 +517,10 @@ class RobosuiteBackend:
             return bool(np.linalg.norm(thing - target) < REACH_THRESHOLD
                         and abs(yaw_error(goal_yaw, self.commander.eef_yaw())) <= YAW_TOLERANCE)
         raise KeyError(f"unknown primitive {name!r}")
+
+
+def _grasp_key(inputs: dict) -> tuple:
+    return (inputs["object"], tuple(np.asarray(inputs["offset"], float)), float(inputs["yaw"]))
 
 
 def raw_step_rate(env_cfg: dict, n_steps: int = 200, objects: dict | None = None, seed: int = 0) -> dict:
