@@ -148,3 +148,19 @@ def test_a_hooked_door_lever_is_grasped_within_the_step_limit_and_judged_at_its_
         assert not backend.primitive_done("grasp", dict(hook, yaw=0.0), 1)  # another aim: judged afresh
     finally:
         backend.close()
+
+
+def test_a_reach_is_not_skipped_because_the_object_was_just_picked_up_near_its_target():
+    """The carry's 5 cm slack applies after the reach has carried the object, not before its
+    first call (that skip made Stack trees re-grasp and release in a loop, never placing)."""
+    backend = make("Stack")
+    try:
+        backend.reset(1)
+        grasp = backend.run_primitive("grasp", {"object": "cubeA", "offset": np.zeros(3), "yaw": 0.0}, 150)
+        assert grasp.completed and backend.observe("holding", "cubeA")
+        offset = backend.observe("pos", "cubeA") - backend.observe("pos", "cubeB") + np.array([0, 0, 0.035])
+        place = {"frame": "cubeB", "offset": offset}  # 3.5 cm above where the held cube is
+        assert not backend.primitive_done("reach", place, 0)
+        assert backend.primitive_done("reach", place, 1)  # as if a call had carried it there
+    finally:
+        backend.close()

@@ -496,7 +496,12 @@ class RobosuiteBackend:
                 target = self._reach_target(inputs["frame"], inputs["offset"])
             held = self._held_entity()
             current = self.entities.pos(held) if held else self.commander.eef_pos()
-            return bool(np.linalg.norm(current - target) < (CARRY_THRESHOLD if held else REACH_THRESHOLD))
+            # The carry's 5 cm slack is for a payload the call has carried (it sways and the
+            # arm sags). Before any call it would let a reach be skipped because the object
+            # was just picked up near its target: the tree then opened and re-grasped in a
+            # loop for the rest of the episode (Stack), never placing, never penalized.
+            carried = held is not None and calls >= 1
+            return bool(np.linalg.norm(current - target) < (CARRY_THRESHOLD if carried else REACH_THRESHOLD))
         if name == "grasp":
             target, goal_yaw = self._grasp_pose(inputs["object"], inputs["offset"], inputs["yaw"], clip=False)
             # Hooking a lever presses it down as the fingers close: after a call, judge the
