@@ -13,22 +13,32 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from bebop_dsl.report import read_journal  # noqa: E402  (read-only, tolerates a torn last line)
+from bebop_dsl.runtime.evaluation import EvaluationStrategy  # noqa: E402
+from bebop_dsl.runtime.optimizer.initial_design import default_n_initial  # noqa: E402
+from bebop_dsl.runtime.space import SearchSpace  # noqa: E402
 
 
 def breakdown(run_dir: Path) -> dict:
-    lines = (run_dir / "journal.jsonl").read_text(encoding="utf-8").splitlines()
-    header, records = json.loads(lines[0]), [json.loads(line) for line in lines[1:] if line.strip()]
-    n_initial = header["config"].get("n_initial") or 10 * len(header["parameters"])
+    header, *rest = read_journal(run_dir / "journal.jsonl")
+    records = [r for r in rest if r.get("kind") == "evaluation"]
+    config = header["config"]
+    space = SearchSpace.from_tree(json.loads((run_dir / "tree.json").read_text(encoding="utf-8")))
+    n_initial = config.get("n_initial") or default_n_initial(space)
+    all_episodes = EvaluationStrategy.named(config["evaluation"]).max_episodes
     total = sum(r["steps"] for r in records)
     initial = sum(r["steps"] for r in records[:n_initial])
     full_best = full_other = n_full_best = n_full_other = 0
     best = None
     for k, r in enumerate(records):
         new_best = best is None or r["value"] > best
-        if k >= n_initial and len(r["episodes"]) >= 20:
+        if k >= n_initial and len(r["episodes"]) >= all_episodes:
             if new_best:
                 full_best += r["steps"]
                 n_full_best += 1

@@ -127,8 +127,7 @@ class RobosuiteBackend:
         self.commander = ArmCommander(self.env, self.settings)
         self._faulted: str | None = None
         self._episode_steps = 0
-        self._last_reach = None
-        self._last_fixture_grasp = None
+        self._last_aims: dict[str, tuple] = {}
         # Called after every atomic step (e.g. to record a video frame); None: nothing.
         self.on_step = None
 
@@ -170,8 +169,7 @@ class RobosuiteBackend:
         self.env.reset()
         self.entities.refresh_ids()
         self._faulted = None
-        self._last_reach = None  # ((frame, offset), goal) of the latest reach call
-        self._last_fixture_grasp = None  # ((part, offset, yaw), aim) of the latest grasp of a fixture part
+        self._last_aims = {}  # primitive -> (its call's inputs key, the goal that call aimed at)
         self._episode_steps = 0
 
     def close(self) -> None:
@@ -181,6 +179,17 @@ class RobosuiteBackend:
         return bool(self.env._check_success())
 
     # ------------------------------------------------------------------ observables
+    def _is_fixture(self, obj: str) -> bool:
+        return self._entity(obj) in FIXTURE_PARTS
+
+    def _aim_of_last_call(self, name: str, inputs: dict, calls: int):
+        """The goal the latest `name` call with these inputs aimed at, once the action has
+        called its primitive (`calls` >= 1); None before that or when nothing was recorded."""
+        last = self._last_aims.get(name)
+        if calls >= 1 and last is not None and last[0] == _call_key(name, inputs):
+            return last[1]
+        return None
+
     def _entity(self, obj: str) -> str:
         try:
             return self.bindings[obj]
@@ -336,7 +345,7 @@ class RobosuiteBackend:
         """Lift, move over, descend. A held object (not the gripper) is brought to the target."""
         target = self._reach_target(inputs["frame"], inputs["offset"])
         result.target = target
-        self._last_reach = ((inputs["frame"], tuple(np.asarray(inputs["offset"], float))), target)
+        self._last_aims["reach"] = (_call_key("reach", inputs), target)
         held = self._held_entity()
         # Carry vector from the object to the gripper, frozen at the start of the call so the
         # goal does not chase the object's sway in the fingers.
@@ -366,7 +375,7 @@ class RobosuiteBackend:
         arrived, descending, settled, closed, held_for = False, False, 0, 0, 0
         # A fixture part (the door's lever) is hooked, not pinched: nothing will ever be held,
         # so its grasp ends after the plain close instead of waiting for a pinch.
-        fixture = self._entity(inputs["object"]) in FIXTURE_PARTS
+        fixture = self._is_fixture(inputs["object"])
         while result.steps < limit:
             if not arrived:
                 if not descending:
@@ -398,7 +407,7 @@ class RobosuiteBackend:
             if closed >= GRASP_CLOSE_STEPS and (fixture or held_for >= GRASP_SQUEEZE_STEPS or closed >= GRASP_MAX_CLOSE_STEPS):
                 result.completed = True
                 if fixture:
-                    self._last_fixture_grasp = (_grasp_key(inputs), target)
+                    self._last_aims["grasp"] = (_call_key("grasp", inputs), target)
                 return
 
     def _push_stroke(self, result, limit, start, end, goal_yaw):
@@ -489,10 +498,8 @@ class RobosuiteBackend:
         if name == "reach":
             # After a call, judge arrival at the goal that call aimed at: a frame the reach
             # itself moves (turning a door handle) must not move the goalpost.
-            key = (inputs["frame"], tuple(np.asarray(inputs["offset"], float)))
-            if calls >= 1 and self._last_reach is not None and self._last_reach[0] == key:
-                target = self._last_reach[1]
-            else:
+            target = self._aim_of_last_call("reach", inputs, calls)
+            if target is None:
                 target = self._reach_target(inputs["frame"], inputs["offset"])
             held = self._held_entity()
             current = self.entities.pos(held) if held else self.commander.eef_pos()
@@ -506,8 +513,9 @@ class RobosuiteBackend:
             target, goal_yaw = self._grasp_pose(inputs["object"], inputs["offset"], inputs["yaw"], clip=False)
             # Hooking a lever presses it down as the fingers close: after a call, judge the
             # pose against the aim that call fixed, as for a reach (the part moved, not the aim).
-            if calls >= 1 and self._last_fixture_grasp is not None and self._last_fixture_grasp[0] == _grasp_key(inputs):
-                target = self._last_fixture_grasp[1]
+            aim = self._aim_of_last_call("grasp", inputs, calls)
+            if aim is not None:
+                target = aim
             holding = self.observe("holding", inputs["object"])
             # A held object is pulled into the fingers as they close (a ring pinched at its
             # rim tilts and slides by a few cm): held, the pose test is the carry's 5 cm ball.
@@ -516,7 +524,7 @@ class RobosuiteBackend:
                 np.linalg.norm(self.commander.eef_pos() - target) < tolerance
                 and self._yaw_ok(goal_yaw, inputs["object"])
                 and self.commander.gripper_command_state() > 0.0
-                and (holding or self._entity(inputs["object"]) in FIXTURE_PARTS))
+                and (holding or self._is_fixture(inputs["object"])))
         if name == "atomic":
             target, thing, goal_yaw = self._atomic_goal(inputs)
             return bool(np.linalg.norm(thing - target) < REACH_THRESHOLD
@@ -524,7 +532,10 @@ class RobosuiteBackend:
         raise KeyError(f"unknown primitive {name!r}")
 
 
-def _grasp_key(inputs: dict) -> tuple:
+def _call_key(name: str, inputs: dict) -> tuple:
+    """What identifies a call's aim: the inputs that decide it, as hashable values."""
+    if name == "reach":
+        return (inputs["frame"], tuple(np.asarray(inputs["offset"], float)))
     return (inputs["object"], tuple(np.asarray(inputs["offset"], float)), float(inputs["yaw"]))
 
 
