@@ -119,6 +119,20 @@ def test_grasp_then_reach_lifts_the_cube(lift):
     assert max(result.rewards) == pytest.approx(5.0)
 
 
+@pytest.mark.parametrize("seed", [1338, 1345])
+def test_a_cube_grasp_turns_to_the_nearest_equivalent_heading(lift, seed):
+    # Seeds 1338 and 1345 sample the cube near a 45 degree heading. With yaw 0.27 the literal
+    # goal heading is a 1 rad turn away; the fingers, dragged sideways while turning, missed
+    # the cube for all 20 steps. A quarter turn less is the same grasp of a cube.
+    lift.reset(seed)
+    start = lift.commander.eef_yaw()
+    grasp = {"object": "cube", "offset": ZERO, "yaw": 0.27}
+    result = lift.run_primitive("grasp", grasp, 150)
+    assert result.completed and lift.observe("holding", "cube")
+    assert abs(lift.commander.eef_yaw() - start) <= np.pi / 4 + 0.2
+    assert lift.primitive_done("grasp", grasp, 1)
+
+
 def test_open_releases_the_cube(lift):
     lift.reset(1338)
     lift.run_primitive("grasp", GRASP_CUBE, 150)

@@ -16,7 +16,7 @@ import numpy as np
 from bebop_dsl.runtime.backend import BackendConfigError, PrimitiveResult
 from bebop_dsl.runtime.backends.robosuite.config import BackendSettings, parse_env
 from bebop_dsl.runtime.backends.robosuite.controller import (
-    YAW_TOLERANCE, ArmCommander, binarise_gripper, wrap_half_turn, yaw_error,
+    YAW_TOLERANCE, ArmCommander, binarise_gripper, nearest_heading, wrap_half_turn, yaw_error,
 )
 from bebop_dsl.runtime.backends.robosuite.world import Entities, make_env
 
@@ -323,8 +323,21 @@ class RobosuiteBackend:
         target = self._pos(obj) + _rz(self._yaw(obj)) @ np.asarray(offset, float)
         if clip:
             target = np.clip(target, *self.settings.grasp_bounds)
-        goal_yaw = wrap_half_turn(self._yaw(obj) + float(yaw)) if self.commander.uses_yaw else 0.0
-        return target, goal_yaw
+        if not self.commander.uses_yaw:
+            return target, 0.0
+        # Turn to the nearest heading that makes the same grasp (the gripper's half turn, and
+        # the object's own symmetry): a long turn drags the fingers sideways as they descend.
+        goal_yaw = nearest_heading(self._yaw(obj) + float(yaw), self.commander.eef_yaw(), self._grasp_period(obj))
+        return target, wrap_half_turn(goal_yaw)
+
+    def _grasp_period(self, obj: str) -> float:
+        """Turn after which a grasp of `obj` is the same grasp: the gripper's half turn, or the
+        object's own symmetry if that is shorter (a cube's quarter turn; round: any heading)."""
+        period = np.pi
+        if obj != "none":
+            obj_period = self.entities.yaw_period(self._entity(obj))
+            period = min(period, obj_period) if obj_period is not None else period
+        return period
 
     def _yaw_ok(self, goal_yaw: float, obj: str | None = None) -> bool:
         """Gripper heading within YAW_TOLERANCE of `goal_yaw`, up to the gripper's half-turn
@@ -334,10 +347,9 @@ class RobosuiteBackend:
             return True
         period = np.pi
         if obj is not None and obj != "none":
-            obj_period = self.entities.yaw_period(self._entity(obj))
-            if obj_period is None:
+            if self.entities.yaw_period(self._entity(obj)) is None:
                 return True
-            period = min(period, obj_period)
+            period = self._grasp_period(obj)
         err = (goal_yaw - self.commander.eef_yaw() + period / 2) % period - period / 2
         return abs(err) <= YAW_TOLERANCE
 

@@ -37,6 +37,15 @@ def wrap_half_turn(angle: float) -> float:
     return float((angle + np.pi / 2) % np.pi - np.pi / 2)
 
 
+def nearest_heading(goal: float, current: float, period: float = np.pi) -> float:
+    """The heading equivalent to `goal` (up to `period`) that is the least turn from `current`.
+
+    A cube looks the same every quarter turn: grasping it at goal or goal + pi/2 is the same
+    grasp, and turning to the nearer one takes at most pi/4 instead of pi/2.
+    """
+    return float(current + (goal - current + period / 2) % period - period / 2)
+
+
 def yaw_error(goal: float, current: float) -> float:
     """Smallest rotation taking the gripper from `current` to a heading equivalent to `goal`."""
     return wrap_half_turn(goal - current)
