@@ -1,0 +1,77 @@
+"""Does a finished tuning run still stand on the current code? Replay part of its journal.
+
+Every episode is a pure function of (tree, parameters, seed), and the optimizer's suggestions
+depend only on the values it observed. So if the current code plays a run's recorded
+evaluations with the same rewards, the whole run is what the current code would produce,
+and it need not be rerun. This replays a sample of the journal's evaluations (their
+recorded training seeds) and compares reward, steps and success episode by episode.
+
+    python bench/replay_journal.py runs/bench/pnp/bebop/rep0 --evaluations 12
+
+Exit status 0 when every replayed episode matches, 1 when one differs (the first
+differences are printed).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from bebop_dsl.report import read_journal  # noqa: E402
+from bebop_dsl.runtime.executor import SerialExecutor  # noqa: E402
+from bebop_dsl.runtime.space import SearchSpace  # noqa: E402
+
+
+def sample(records: list[dict], n: int) -> list[dict]:
+    """n evaluations spread evenly over the run, first and last included."""
+    if len(records) <= n:
+        return records
+    picks = sorted({round(k * (len(records) - 1) / (n - 1)) for k in range(n)})
+    return [records[k] for k in picks]
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("run", type=Path, help="a run folder (tree.json + journal.jsonl)")
+    parser.add_argument("--evaluations", type=int, default=12, help="how many evaluations to replay")
+    parser.add_argument("--episodes", type=int, default=3, help="episodes replayed per evaluation")
+    args = parser.parse_args(argv)
+
+    tree = json.loads((args.run / "tree.json").read_text(encoding="utf-8"))
+    journal = read_journal(args.run / "journal.jsonl")
+    header, records = journal[0], [r for r in journal[1:] if r.get("kind") == "evaluation"]
+    if header["config"].get("cascaded"):
+        print("cascaded runs play subtrees; replay supports whole-tree runs only", file=sys.stderr)
+        return 2
+    space = SearchSpace.from_tree(tree)
+    executor = SerialExecutor([tree], use_affordances=header["config"].get("affordances", True))
+    compared = differing = 0
+    try:
+        for record in sample(records, args.evaluations):
+            values = {**space.defaults(), **record["params"]}
+            recorded = record["episodes"][:args.episodes]
+            played = executor.play(0, values, [e["seed"] for e in recorded])
+            for old, new in zip(recorded, played):
+                compared += 1
+                same = (math.isclose(old["reward"], new.reward, rel_tol=0, abs_tol=1e-6)
+                        and old["steps"] == new.steps and old["success"] == new.success)
+                if not same:
+                    differing += 1
+                    if differing <= 5:
+                        print(f"evaluation {record['index']} seed {old['seed']}: recorded reward "
+                              f"{old['reward']:.3f}, {old['steps']} steps, success {old['success']}; "
+                              f"now {new.reward:.3f}, {new.steps} steps, success {new.success}")
+    finally:
+        executor.close()
+    print(f"{args.run}: {compared - differing}/{compared} replayed episodes identical "
+          f"({len(sample(records, args.evaluations))} of {len(records)} evaluations)")
+    return 0 if differing == 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
