@@ -325,9 +325,14 @@ class RobosuiteBackend:
             target = np.clip(target, *self.settings.grasp_bounds)
         if not self.commander.uses_yaw:
             return target, 0.0
-        # Turn to the nearest heading that makes the same grasp (the gripper's half turn, and
-        # the object's own symmetry): a long turn drags the fingers sideways as they descend.
-        goal_yaw = nearest_heading(self._yaw(obj) + float(yaw), self.commander.eef_yaw(), self._grasp_period(obj))
+        goal_yaw = self._yaw(obj) + float(yaw)
+        period = self._grasp_period(obj)
+        if period < np.pi:
+            # The object looks the same after less than the gripper's half turn (a cube after
+            # a quarter turn): turn to the nearest heading that makes the same grasp, at most
+            # an eighth of a turn away instead of a quarter. A long turn drags the fingers
+            # sideways as they descend. (At a half turn the goal is already the nearest.)
+            goal_yaw = nearest_heading(goal_yaw, self.commander.eef_yaw(), period)
         return target, wrap_half_turn(goal_yaw)
 
     def _grasp_period(self, obj: str) -> float:
