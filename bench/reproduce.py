@@ -2,7 +2,8 @@
 
 Each repetition is an ordinary run folder, RUNS/<task>/<method>/rep<k>. Rerunning the same
 command skips finished runs and resumes unfinished ones (`bebop tune --resume`), so the
-benchmark survives crashes, Ctrl-C and machine restarts. `--jobs N` runs N repetitions at
+benchmark survives crashes, Ctrl-C and machine restarts; a rerun with a larger --budget-steps
+extends the runs that used up a smaller one. `--jobs N` runs N repetitions at
 once (one simulator process each; use at most the number of cores).
 
     python bench/reproduce.py --tasks lift,pnp --methods bebop,trees-std --reps 3 --jobs 2
@@ -43,18 +44,25 @@ def compile_tree(task: str, trees_dir: Path) -> Path:
     return out
 
 
-def finished(run_dir: Path) -> bool:
-    summary = run_dir / "summary.json"
-    if not summary.exists():
+def finished(run_dir: Path, budget_steps: int) -> bool:
+    """Done, unless interrupted or stopped by a smaller step budget than this command's (a
+    rerun with a larger --budget-steps extends such runs: `bebop tune --resume`)."""
+    summary_file = run_dir / "summary.json"
+    if not summary_file.exists():
         return False
-    stopped = json.loads(summary.read_text()).get("stopped") or ""
-    return stopped != "interrupted"
+    summary = json.loads(summary_file.read_text())
+    stopped = summary.get("stopped") or ""
+    if stopped == "interrupted":
+        return False
+    if stopped.startswith("step budget"):
+        return summary.get("training_steps", 0) >= budget_steps
+    return True
 
 
 def run_one(task: str, method: str, rep: int, tree: Path, args) -> tuple[str, int, float]:
     run_dir = Path(args.runs) / task / method / f"rep{rep}"
     name = f"{task}/{method}/rep{rep}"
-    if finished(run_dir):
+    if finished(run_dir, args.budget_steps):
         return name, 0, 0.0
     log = run_dir.parent / f"rep{rep}.log"
     run_dir.parent.mkdir(parents=True, exist_ok=True)
