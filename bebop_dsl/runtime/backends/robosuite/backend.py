@@ -355,8 +355,8 @@ class RobosuiteBackend:
             if self.entities.yaw_period(self._entity(obj)) is None:
                 return True
             period = self._grasp_period(obj)
-        err = (goal_yaw - self.commander.eef_yaw() + period / 2) % period - period / 2
-        return abs(err) <= YAW_TOLERANCE
+        heading = self.commander.eef_yaw()
+        return abs(nearest_heading(goal_yaw, heading, period) - heading) <= YAW_TOLERANCE
 
     def _run_reach(self, inputs, limit, result):
         """Lift, move over, descend. A held object (not the gripper) is brought to the target."""
