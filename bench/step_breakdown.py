@@ -26,19 +26,24 @@ from bebop_dsl.runtime.space import SearchSpace  # noqa: E402
 
 
 def breakdown(run_dir: Path) -> dict:
+    """Split a run's training steps. A cascaded run's stages each start with their own initial
+    design (10 x that subtree's D) and their own best, so both are counted per stage."""
     header, *rest = read_journal(run_dir / "journal.jsonl")
     records = [r for r in rest if r.get("kind") == "evaluation"]
     config = header["config"]
     space = SearchSpace.from_tree(json.loads((run_dir / "tree.json").read_text(encoding="utf-8")))
-    n_initial = config.get("n_initial") or default_n_initial(space)
     all_episodes = EvaluationStrategy.named(config["evaluation"]).max_episodes
     total = sum(r["steps"] for r in records)
-    initial = sum(r["steps"] for r in records[:n_initial])
-    full_best = full_other = n_full_best = n_full_other = 0
-    best = None
-    for k, r in enumerate(records):
+    initial = full_best = full_other = n_full_best = n_full_other = 0
+    stage, k, best = None, 0, None
+    for r in records:
+        if r.get("stage", 0) != stage:  # a new stage: its own design and best
+            stage, k, best = r.get("stage", 0), 0, None
+            n_initial = config.get("n_initial") or default_n_initial(space.subspace(list(r["params"])))
         new_best = best is None or r["value"] > best
-        if k >= n_initial and len(r["episodes"]) >= all_episodes:
+        if k < n_initial:
+            initial += r["steps"]
+        elif len(r["episodes"]) >= all_episodes:
             if new_best:
                 full_best += r["steps"]
                 n_full_best += 1
@@ -47,6 +52,7 @@ def breakdown(run_dir: Path) -> dict:
                 n_full_other += 1
         if new_best:
             best = r["value"]
+        k += 1
     return {"run": run_dir, "evaluations": len(records), "steps": total, "initial": initial,
             "full_best": full_best, "full_other": full_other,
             "cut_short": total - initial - full_best - full_other,
