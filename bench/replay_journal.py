@@ -42,6 +42,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--episodes", type=int, default=3, help="episodes replayed per evaluation")
     args = parser.parse_args(argv)
 
+    for name in ("tree.json", "journal.jsonl"):
+        if not (args.run / name).is_file():
+            print(f"{args.run}: error: no {name} here (not a bebop tune run folder)", file=sys.stderr)
+            return 2
     tree = json.loads((args.run / "tree.json").read_text(encoding="utf-8"))
     journal = read_journal(args.run / "journal.jsonl")
     header, records = journal[0], [r for r in journal[1:] if r.get("kind") == "evaluation"]
