@@ -54,9 +54,10 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     space = SearchSpace.from_tree(tree)
     executor = SerialExecutor([tree], use_affordances=header["config"].get("affordances", True))
+    replayed = sample(records, args.evaluations)
     compared = differing = 0
     try:
-        for record in sample(records, args.evaluations):
+        for record in replayed:
             values = {**space.defaults(), **record["params"]}
             recorded = record["episodes"][:args.episodes]
             played = executor.play(0, values, [e["seed"] for e in recorded])
@@ -73,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         executor.close()
     print(f"{args.run}: {compared - differing}/{compared} replayed episodes identical "
-          f"({len(sample(records, args.evaluations))} of {len(records)} evaluations)")
+          f"({len(replayed)} of {len(records)} evaluations)")
     return 0 if differing == 0 else 1
 
 

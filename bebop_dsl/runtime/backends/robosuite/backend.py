@@ -327,7 +327,7 @@ class RobosuiteBackend:
             return target, 0.0
         goal_yaw = self._yaw(obj) + float(yaw)
         period = self._grasp_period(obj)
-        if period < np.pi:
+        if period is not None and period < np.pi:
             # The object looks the same after less than the gripper's half turn (a cube after
             # a quarter turn): turn to the nearest heading that makes the same grasp, at most
             # an eighth of a turn away instead of a quarter. A long turn drags the fingers
@@ -335,14 +335,14 @@ class RobosuiteBackend:
             goal_yaw = nearest_heading(goal_yaw, self.commander.eef_yaw(), period)
         return target, wrap_half_turn(goal_yaw)
 
-    def _grasp_period(self, obj: str) -> float:
+    def _grasp_period(self, obj: str) -> float | None:
         """Turn after which a grasp of `obj` is the same grasp: the gripper's half turn, or the
-        object's own symmetry if that is shorter (a cube's quarter turn; round: any heading)."""
-        period = np.pi
-        if obj != "none":
-            obj_period = self.entities.yaw_period(self._entity(obj))
-            period = min(period, obj_period) if obj_period is not None else period
-        return period
+        object's own symmetry if that is shorter (a cube's quarter turn). None: round, any
+        heading makes the same grasp."""
+        if obj == "none":
+            return np.pi
+        obj_period = self.entities.yaw_period(self._entity(obj))
+        return None if obj_period is None else min(np.pi, obj_period)
 
     def _yaw_ok(self, goal_yaw: float, obj: str | None = None) -> bool:
         """Gripper heading within YAW_TOLERANCE of `goal_yaw`, up to the gripper's half-turn
@@ -350,11 +350,9 @@ class RobosuiteBackend:
         heading may jump by pi/2 when it sits near ±pi/4, yet the grasp is the same)."""
         if not self.commander.uses_yaw:
             return True
-        period = np.pi
-        if obj is not None and obj != "none":
-            if self.entities.yaw_period(self._entity(obj)) is None:
-                return True
-            period = self._grasp_period(obj)
+        period = np.pi if obj is None else self._grasp_period(obj)
+        if period is None:
+            return True
         heading = self.commander.eef_yaw()
         return abs(nearest_heading(goal_yaw, heading, period) - heading) <= YAW_TOLERANCE
 
