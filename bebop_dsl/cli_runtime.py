@@ -200,6 +200,8 @@ def _progress(quiet: bool):
 @click.option("--search", type=click.Choice(["bo", "random"]), help="Bayesian optimization or random search [bo].")
 @click.option("--uncertainty", type=click.Choice(["distance", "trees"]),
               help="Surrogate uncertainty: across-tree variance plus the distance term, or trees alone [distance].")
+@click.option("--design-start", type=click.Choice(["defaults", "random"]),
+              help="First point of the initial design: the tree's default values, or random like the rest [defaults].")
 @click.option("--evaluation", help="Episodes per parameter set: adaptive (3..20), fixed-1, fixed-20 [adaptive].")
 @click.option("--cascaded", is_flag=True, default=None, help="Learn subtree by subtree, each seeding the next with priors.")
 @click.option("--no-affordances", is_flag=True, default=None, help="Train without the affordance penalty.")
@@ -210,7 +212,7 @@ def _progress(quiet: bool):
 @click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
 @click.option("--quiet", "-q", is_flag=True, help="No per-evaluation progress lines.")
 def tune_command(tree_path, out_dir, resume_dir, config_file, budget_steps, budget_evals, budget_seconds, stop_success,
-                 seed, search, uncertainty, evaluation, cascaded, no_affordances, workers, executor, address, as_json, quiet):
+                 seed, search, uncertainty, design_start, evaluation, cascaded, no_affordances, workers, executor, address, as_json, quiet):
     """Tune the parameters of TREE with BeBOP's Bayesian optimization.
 
     Every finished evaluation is in RUN/journal.jsonl before the next starts; the run folder
@@ -245,7 +247,7 @@ def tune_command(tree_path, out_dir, resume_dir, config_file, budget_steps, budg
             raise click.BadParameter(str(exc), param_hint="--evaluation")
     config = base.replace(
         budget_steps=budget_steps, budget_evals=budget_evals, budget_seconds=budget_seconds, stop_success=stop_success,
-        seed=seed, search=search, uncertainty=uncertainty, evaluation=evaluation,
+        seed=seed, search=search, uncertainty=uncertainty, design_start=design_start, evaluation=evaluation,
         cascaded=cascaded, affordances=(False if no_affordances else None), workers=workers, executor=executor, address=address,
     )
     tree = _load_tree(tree_path)

@@ -90,6 +90,24 @@ def test_default_initial_design_is_ten_per_dimension():
     assert Optimizer(SPACE).n_initial == 40
 
 
+def test_the_initial_design_starts_at_the_defaults_and_is_otherwise_unchanged():
+    # HyperMapper (the paper's optimizer) puts the default configuration into its design.
+    for search in ("bo", "random"):
+        first = Optimizer(SPACE, seed=4, search=search)
+        uniform = Optimizer(SPACE, seed=4, search=search, design_start="random")
+        a = [first.suggest() for _ in range(5)]
+        b = [uniform.suggest() for _ in range(5)]
+        assert a[0] == SPACE.defaults() and b[0] != SPACE.defaults()
+        assert a[1:] == b[1:]  # only point 0 is replaced: point k draws from its own RNG
+
+
+def test_a_state_saved_before_design_start_existed_restores_a_uniform_design():
+    state = Optimizer(SPACE, seed=4, design_start="random").state_dict()
+    del state["design_start"]
+    assert Optimizer.from_state_dict(state).suggest() != SPACE.defaults()
+    assert Optimizer.from_state_dict({**state, "design_start": "defaults"}).suggest() == SPACE.defaults()
+
+
 def test_priors_pull_suggestions_toward_the_prior_mean():
     space = SearchSpace([Real(f"x{i}", 0.0, 1.0, std=0.05) for i in range(3)])
     mean = {"x0": 0.8, "x1": 0.2, "x2": 0.5}
@@ -165,7 +183,7 @@ def test_observe_validation_and_best():
     opt.observe({**p, "c": "z"}, 2.0)
     opt.observe({**p, "c": "y"}, 2.0)
     assert opt.best() == ({**p, "c": "z"}, 2.0)
-    for bad in [dict(search="grid"), dict(uncertainty="gp"), dict(lie="median")]:
+    for bad in [dict(search="grid"), dict(uncertainty="gp"), dict(lie="median"), dict(design_start="mean")]:
         with pytest.raises(ValueError):
             Optimizer(SPACE, **bad)
 

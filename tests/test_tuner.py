@@ -12,6 +12,7 @@ import pytest
 from bebop_dsl.errors import BebopError
 from bebop_dsl.runtime.config import TuneConfig
 from bebop_dsl.runtime.journal import Journal
+from bebop_dsl.runtime.space import SearchSpace
 from bebop_dsl.runtime.tuner import Tuner
 
 FIXTURES = Path(__file__).parent / "fixtures"
@@ -52,6 +53,22 @@ def test_resume_continues_exactly_where_an_uninterrupted_run_would_be(tmp_path):
     Tuner(toy_tree(), tmp_path / "parts", config(budget_evals=13)).run()
     Tuner(toy_tree(), tmp_path / "parts", config(budget_evals=30)).run(resume=True)  # a larger budget may be given
     assert evaluations(tmp_path / "parts") == evaluations(tmp_path / "whole")
+
+
+def test_a_run_journaled_before_design_start_existed_resumes_with_its_uniform_design(tmp_path):
+    Tuner(toy_tree(), tmp_path / "whole", config(design_start="random")).run()
+    Tuner(toy_tree(), tmp_path / "old", config(design_start="random", budget_evals=3)).run()
+    journal = tmp_path / "old" / "journal.jsonl"
+    lines = journal.read_text().splitlines()
+    header = json.loads(lines[0])
+    del header["config"]["design_start"]  # as written by the code before the setting
+    journal.write_text("\n".join([json.dumps(header)] + lines[1:]) + "\n")
+    Tuner(toy_tree(), tmp_path / "old", config()).run(resume=True)
+    assert evaluations(tmp_path / "old") == evaluations(tmp_path / "whole")
+    Tuner(toy_tree(), tmp_path / "new", config(budget_evals=1)).run()
+    defaults = SearchSpace.from_tree(toy_tree()).defaults()
+    assert evaluations(tmp_path / "new")[0][2] == json.loads(json.dumps(defaults))  # new runs start at the defaults
+    assert evaluations(tmp_path / "old")[0][2] != evaluations(tmp_path / "new")[0][2]
 
 
 def test_resume_refuses_a_changed_search(tmp_path):

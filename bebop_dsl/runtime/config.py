@@ -30,6 +30,7 @@ class TuneConfig:
     cascaded: bool = False
     cascade_batch: int = 50
     n_initial: int | None = None  # None: 10·D
+    design_start: str = "defaults"  # defaults | random: point 0 of the initial design
     prior_beta: float = 10.0
     train_seed: int = 100
     validation_seed: int = 1337
@@ -45,7 +46,8 @@ class TuneConfig:
         return dataclasses.asdict(self)
 
 
-_CHOICES = {"search": ("bo", "random"), "uncertainty": ("distance", "trees"), "executor": ("local", "ray")}
+_CHOICES = {"search": ("bo", "random"), "uncertainty": ("distance", "trees"), "executor": ("local", "ray"),
+            "design_start": ("defaults", "random")}
 
 
 def _types(field: dataclasses.Field) -> tuple[type, ...]:

@@ -88,6 +88,7 @@ def _make_optimizer(space, config: TuneConfig, stage: int, priors: dict[str, Any
         search=config.search,
         uncertainty=config.uncertainty,
         n_initial=config.n_initial,
+        design_start=config.design_start,
         priors=priors,
         prior_beta=config.prior_beta,
     )
@@ -193,6 +194,9 @@ class Tuner:
             header = records[0]
             if header.get("kind") != "header":
                 raise BebopError([Diagnostic(str(self.journal.path), 1, 1, "not a bebop journal (no header record)")])
+            if "design_start" not in header["config"]:
+                # Runs journaled before the defaults joined the initial design had uniform designs.
+                self.config = self.config.replace(design_start="random")
             if header["tree_sha256"] != digest:
                 raise BebopError([Diagnostic(str(self.journal.path), 1, 1, "this run was started with a different tree; resume it with the run folder's tree.json")])
             differs = sorted(k for k, v in header["config"].items()

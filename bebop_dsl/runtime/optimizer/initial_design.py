@@ -1,9 +1,15 @@
 """The initial design: points evaluated before the surrogate has data to learn from.
 
-BeBOP uses ``10 * D`` uniformly random points (paper §III-B). When priors are given (cascaded
-learning: the previous subtree's best values), the design follows πBO and draws from the prior
-instead, and its very first point is the prior mean itself (dimensions without a prior at their
-defaults), so the solution carried over from the previous subtree is always evaluated.
+BeBOP uses ``10 * D`` uniformly random points (paper §III-B). Its optimizer, HyperMapper, puts
+the default configuration into that design (the paper's code passes each node's parameter values
+as the defaults), so by default (``start="defaults"``) point 0 is the space's defaults — the
+values the domain and task files give — and the rest are uniform. ``start="random"`` makes every
+point uniform (the design of runs made before defaults were included).
+
+When priors are given (cascaded learning: the previous subtree's best values), the design follows
+πBO and draws from the prior instead, and its very first point is the prior mean itself
+(dimensions without a prior at their defaults), so the solution carried over from the previous
+subtree is always evaluated.
 
 Every point is drawn from the RNG the optimizer derives for that suggestion, so point ``k`` of the
 design does not depend on how many other points were drawn before it.
@@ -16,7 +22,9 @@ import numpy as np
 from ..space import SearchSpace
 from .acquisition import GaussianPrior
 
-__all__ = ["RandomDesign", "default_n_initial"]
+__all__ = ["RandomDesign", "default_n_initial", "DESIGN_STARTS"]
+
+DESIGN_STARTS = ("defaults", "random")
 
 
 def default_n_initial(space: SearchSpace) -> int:
@@ -27,13 +35,18 @@ def default_n_initial(space: SearchSpace) -> int:
 class RandomDesign:
     """Uniform (or prior-shaped) random points of ``space``, one per call."""
 
-    def __init__(self, space: SearchSpace, prior: GaussianPrior | None = None):
+    def __init__(self, space: SearchSpace, prior: GaussianPrior | None = None, start: str = "defaults"):
+        if start not in DESIGN_STARTS:
+            raise ValueError(f"start must be one of {DESIGN_STARTS}, got {start!r}")
         self.space = space
         self.prior = prior
+        self.start = start
 
     def point(self, k: int, rng: np.random.Generator) -> np.ndarray:
         """Unit coordinates of design point number ``k`` (0-based)."""
         if self.prior is None:
+            if k == 0 and self.start == "defaults":
+                return self.space.to_unit(self.space.defaults())
             return self.space.sample_unit(rng, 1)[0]
         if k == 0:
             return self.space.to_unit({**self.space.defaults(), **self.prior.means})

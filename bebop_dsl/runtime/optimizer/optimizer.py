@@ -12,13 +12,15 @@ Usage (maximization)::
 One suggestion is:
 
 - until ``n_initial`` (default ``10 * D``) points have been suggested (or observed): a point of
-  the initial design (:mod:`.initial_design`);
+  the initial design (:mod:`.initial_design`; point 0 is the space's defaults unless
+  ``design_start="random"``);
 - afterwards: fit the extra-trees surrogate (:mod:`.surrogate`) on all observations, build the
   expected improvement over the best observed reward (:mod:`.acquisition`), weighted by the prior
   when priors are given, maximize it by local search (:mod:`.maximizer`) and return the best
   candidate that has not been evaluated yet.
 
-``search="random"`` returns uniformly random points throughout (the baseline).
+``search="random"`` returns uniformly random points throughout (the baseline; its point 0 is the
+defaults too, unless ``design_start="random"``).
 
 Determinism and resume
 ----------------------
@@ -68,6 +70,9 @@ class Optimizer:
         ``"distance"`` (BeBOP's across-tree variance + distance term) or ``"trees"`` (ablation).
     n_initial:
         Size of the initial design; ``None`` means ``10 * D``.
+    design_start:
+        ``"defaults"`` (point 0 is the space's defaults, as HyperMapper's design does) or
+        ``"random"`` (every design point uniform).
     priors:
         ``{name: mean}`` — Gaussian beliefs about the optimum (stds from the space), applied
         πBO-style: ``EI(x) * prior(x)^(prior_beta / n)``; also shapes the initial design.
@@ -85,7 +90,7 @@ class Optimizer:
     def __init__(self, space: SearchSpace, seed: int = 0, search: str = "bo",
                  uncertainty: str = "distance", n_initial: int | None = None,
                  priors: Mapping[str, Any] | None = None, prior_beta: float = 10.0,
-                 n_trees: int = 100, xi: float = 0.0, lie: str = "min"):
+                 n_trees: int = 100, xi: float = 0.0, lie: str = "min", design_start: str = "defaults"):
         if search not in ("bo", "random"):
             raise ValueError(f"search must be 'bo' or 'random', got {search!r}")
         if uncertainty not in ("distance", "trees"):
@@ -104,9 +109,10 @@ class Optimizer:
         self.n_trees = int(n_trees)
         self.xi = float(xi)
         self.lie = lie
+        self.design_start = design_start
 
         self._prior = GaussianPrior(space, self.priors) if self.priors else None
-        self._design = RandomDesign(space, self._prior)
+        self._design = RandomDesign(space, self._prior, start=design_start)
         self._maximizer = LocalSearch(space)
         self._params: list[dict] = []
         self._X: list[np.ndarray] = []
@@ -185,6 +191,8 @@ class Optimizer:
     # -- the proposal ----------------------------------------------------------------------------
     def _propose(self, k: int, rng: np.random.Generator) -> np.ndarray:
         if self.search == "random":
+            if k == 0 and self.design_start == "defaults":
+                return self.space.to_unit(self.space.defaults())
             return self.space.sample_unit(rng, 1)[0]
         n = self.n_observed
         # Phase by suggestions (a batch of initial points can be out before any result is back),
@@ -229,6 +237,7 @@ class Optimizer:
             "n_trees": self.n_trees,
             "xi": self.xi,
             "lie": self.lie,
+            "design_start": self.design_start,
             "n_suggested": self._n_suggested,
             "n_observed": self.n_observed,
         }
@@ -269,5 +278,7 @@ class Optimizer:
         opt = cls(space or stored, seed=state["seed"], search=state["search"],
                   uncertainty=state["uncertainty"], n_initial=state["n_initial"],
                   priors=state["priors"], prior_beta=state["prior_beta"],
-                  n_trees=state["n_trees"], xi=state["xi"], lie=state["lie"])
+                  n_trees=state["n_trees"], xi=state["xi"], lie=state["lie"],
+                  # States saved before defaults joined the design had uniform designs.
+                  design_start=state.get("design_start", "random"))
         return opt.restore(observations, state["n_suggested"])
