@@ -46,6 +46,7 @@ def test_satisfies_backend_protocol(lift):
     ({"name": "Lift", "bounds": [[0, 0, 1], [0, 0, 0.5]]}, "env.bounds"),
     ({"name": "Lift", "origin": [0, 0]}, "env.origin"),
     ({"name": "Lift", "horizon": -3}, "env.horizon"),
+    ({"name": "Lift", "carry_height": "high"}, "env.carry_height"),
 ])
 def test_bad_env_config_names_the_key(env, key):
     with pytest.raises(BackendConfigError) as err:
@@ -269,3 +270,52 @@ def test_round_nut_is_pinched_at_its_rim_in_the_world_frame_and_lifted():
         assert lifted == 3
     finally:
         nut.close()
+
+
+@pytest.mark.parametrize("carry_height, arrives", [(None, False), (1.0, True)])
+def test_a_ring_held_by_its_rim_crosses_the_peg_only_when_carried_high_enough(carry_height, arrives):
+    """The nut hangs below the centre a reach carries; at lift height (0.95 m) its ring drags
+    across the peg's top (also 0.95 m) and the reach runs out of steps (seed 1342)."""
+    env = dict(NUT_ENV, **({"carry_height": carry_height} if carry_height else {}))
+    nut = RobosuiteBackend(env, NUT_OBJECTS)
+    try:
+        nut.reset(1342)
+        nut.run_primitive("grasp", {"object": "nut", "offset": np.array([0.0, 0.05, 0.005]), "yaw": 0.0}, 150)
+        assert nut.observe("holding", "nut")
+        reach = {"frame": "none", "offset": np.array([0.125, -0.1, 0.15])}
+        result = nut.run_primitive("reach", reach, 150)
+        assert result.completed == arrives and nut.primitive_done("reach", reach, 1) == arrives
+    finally:
+        nut.close()
+
+
+PEG_ENV = {"name": "PegInHole", "horizon": 150, "controller": "OSC_POSITION_YAW",
+           "origin": [-0.075, -0.15, 0.8], "table_offset": [-0.075, 0, 0.8], "lift_height": 0.95}
+PEG_OBJECTS = {"peg": {"binding": "peg", "tags": ["graspable", "insertable"]},
+               "tip": {"binding": "peg_tip", "tags": []}, "hole": {"binding": "hole", "tags": []}}
+
+
+def test_an_atomic_yaw_points_a_held_peg_whichever_way_it_was_grasped():
+    """A peg's heading says which end points where. The grasp across its tip aims modulo the
+    gripper's half turn, so the peg sits in the hand one way or the other depending on the
+    reset; the atomic yaw is the peg's own heading, so it points down the hole's axis (-y)
+    either way."""
+    peg = RobosuiteBackend(PEG_ENV, PEG_OBJECTS)
+    try:
+        headings = []
+        for seed in (1337, 1341):  # the reset heading lies on either side of -pi/2
+            peg.reset(seed)
+            headings.append(peg.observe("yaw", "peg"))
+            tip = peg.observe("pos", "tip")
+            peg.run_primitive("grasp", {"object": "peg", "offset": np.array([-0.1, 0.0, 0.0]), "yaw": 0.0}, 150)
+            assert peg.observe("holding", "peg") and np.linalg.norm(peg.commander.eef_pos()[:2] - tip[:2]) < 0.03
+            # 25 cm in front of the hole, where the turning peg clears the hole's block
+            step = {"object": "peg", "offset": np.array([0.0, 0.1, 0.1]), "yaw": -np.pi / 2, "gripper": 0.0}
+            for _ in range(25):
+                peg.run_primitive("atomic", step, 150)
+            assert peg.observe("holding", "peg")
+            assert abs((peg.observe("yaw", "peg") + np.pi / 2 + np.pi) % (2 * np.pi) - np.pi) < 0.2
+            assert peg.observe("align_cos", "peg") > 0.97
+        assert min(headings) < -np.pi / 2 < max(headings)
+    finally:
+        peg.close()

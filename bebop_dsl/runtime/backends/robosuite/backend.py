@@ -16,7 +16,7 @@ import numpy as np
 from bebop_dsl.runtime.backend import BackendConfigError, PrimitiveResult
 from bebop_dsl.runtime.backends.robosuite.config import BackendSettings, parse_env
 from bebop_dsl.runtime.backends.robosuite.controller import (
-    YAW_TOLERANCE, ArmCommander, binarise_gripper, nearest_heading, wrap_half_turn, yaw_error,
+    YAW_TOLERANCE, ArmCommander, binarise_gripper, nearest_heading, wrap_angle, wrap_half_turn, yaw_error,
 )
 from bebop_dsl.runtime.backends.robosuite.world import Entities, make_env
 
@@ -367,7 +367,11 @@ class RobosuiteBackend:
         carry = self.commander.eef_pos() - self.entities.pos(held) if held else np.zeros(3)
         yaw = self.commander.eef_yaw()  # MAPLE's reach keeps the heading it starts with
         gripper = 0.0  # hold the gripper command: squeezing harder would delay the release in open
-        approach = Approach(target, self.settings.lift_height, direct=self.settings.defaults.direct_reach)
+        # A held object travels with its centre at carry_height: one that hangs below its
+        # centre (a ring held by its rim) would otherwise drag across anything as tall as
+        # lift_height (NutAssembly's peg top is exactly there).
+        lift = self.settings.carry_height if held else self.settings.lift_height
+        approach = Approach(target, lift, direct=self.settings.defaults.direct_reach)
         while result.steps < limit:
             current = self.entities.pos(held) if held else self.commander.eef_pos()
             _, waypoint = approach(current)
@@ -488,6 +492,16 @@ class RobosuiteBackend:
         thing = self._pos(inputs["object"])
         return target, thing, float(inputs["yaw"])
 
+    def _atomic_yaw_error(self, obj: str, goal_yaw: float) -> float:
+        """The turn an atomic step closes. For an object with a full heading (a peg: which end
+        is which matters) `yaw` is where the object should point: how the grasp turned it in
+        the hand differs from episode to episode (the grasp aims modulo the gripper's half
+        turn), so a gripper heading would point the peg backwards in half of them. For
+        anything else (round, symmetric, the origin) it is the gripper's heading."""
+        if obj != "none" and self.entities.yaw_period(self._entity(obj)) == 2 * np.pi:
+            return wrap_angle(goal_yaw - self._yaw(obj))
+        return yaw_error(goal_yaw, self.commander.eef_yaw())
+
     def _run_atomic(self, inputs, limit, result):
         """One step moving the object toward origin + offset; yaw is the gripper heading goal."""
         target, thing, goal_yaw = self._atomic_goal(inputs)
@@ -496,7 +510,7 @@ class RobosuiteBackend:
             return
         eef, eef_yaw = self.commander.eef_pos(), self.commander.eef_yaw()
         move = np.clip(target - thing, -ATOMIC_MAX_MOVE, ATOMIC_MAX_MOVE)
-        turn = np.clip(yaw_error(goal_yaw, eef_yaw), -ATOMIC_MAX_TURN, ATOMIC_MAX_TURN)
+        turn = np.clip(self._atomic_yaw_error(inputs["object"], goal_yaw), -ATOMIC_MAX_TURN, ATOMIC_MAX_TURN)
         self._step(result, eef + move, eef_yaw + turn, binarise_gripper(inputs["gripper"]))
         result.completed = True
 
@@ -543,7 +557,7 @@ class RobosuiteBackend:
         if name == "atomic":
             target, thing, goal_yaw = self._atomic_goal(inputs)
             return bool(np.linalg.norm(thing - target) < REACH_THRESHOLD
-                        and abs(yaw_error(goal_yaw, self.commander.eef_yaw())) <= YAW_TOLERANCE)
+                        and abs(self._atomic_yaw_error(inputs["object"], goal_yaw)) <= YAW_TOLERANCE)
         raise KeyError(f"unknown primitive {name!r}")
 
 

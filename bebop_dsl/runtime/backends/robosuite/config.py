@@ -17,7 +17,7 @@ from bebop_dsl.runtime.backend import BackendConfigError
 
 ENV_KEYS = (
     "name", "horizon", "control_freq", "origin", "bounds", "grasp_bounds", "push_bounds",
-    "lift_height", "controller", "reward_scale", "table_offset",
+    "lift_height", "carry_height", "controller", "reward_scale", "table_offset",
 )
 CONTROLLERS = ("OSC_POSITION_YAW", "OSC_POSITION")
 
@@ -89,7 +89,7 @@ ENV_DEFAULTS: dict[str, EnvDefaults] = {
     "PegInHole": EnvDefaults(
         "PegInHole", "OSC_POSITION_YAW", (-0.075, -0.15, 0.8), _MAPLE_BOUNDS,
         _MAPLE_GRASP_BOUNDS, _MAPLE_GRASP_BOUNDS, ((-0.30, -0.30, 0.75), (0.15, 0.30, 1.00)),
-        0.95, table_offset=_MAPLE_TABLE_OFFSET, entities=("peg", "hole")),
+        0.95, table_offset=_MAPLE_TABLE_OFFSET, entities=("peg", "peg_tip", "hole")),
 }
 
 
@@ -106,6 +106,7 @@ class BackendSettings:
     push_bounds: np.ndarray   # (2, 3): push / push_to start and end points
     position_limits: np.ndarray  # (2, 3): controller goal clip
     lift_height: float
+    carry_height: float  # a reach moves a held object's centre at this height (lift_height unless set)
     controller: str
     reward_scale: float
     table_offset: np.ndarray | None
@@ -168,6 +169,9 @@ def parse_env(env: dict) -> BackendSettings:
     lift_height = env.get("lift_height", d.lift_height)
     if isinstance(lift_height, bool) or not isinstance(lift_height, (int, float)):
         raise BackendConfigError(f"env.lift_height must be a number, got {lift_height!r}", "env.lift_height")
+    carry_height = env.get("carry_height", lift_height)
+    if isinstance(carry_height, bool) or not isinstance(carry_height, (int, float)):
+        raise BackendConfigError(f"env.carry_height must be a number, got {carry_height!r}", "env.carry_height")
     return BackendSettings(
         name=name,
         horizon=_positive(env.get("horizon", d.horizon), "env.horizon", int),
@@ -180,6 +184,7 @@ def parse_env(env: dict) -> BackendSettings:
         else (bounds if "bounds" in env else np.asarray(d.push_bounds, float)),
         position_limits=np.asarray(d.position_limits, float),
         lift_height=float(lift_height),
+        carry_height=float(carry_height),
         controller=controller,
         reward_scale=_positive(env.get("reward_scale", 5.0), "env.reward_scale"),
         table_offset=(_vec3(env["table_offset"], "env.table_offset") if "table_offset" in env

@@ -100,7 +100,10 @@ class ArmCommander:
         """
         lo, hi = self.settings.position_limits
         pos = np.clip(np.asarray(goal_pos, float), lo, hi)
-        heading = wrap_half_turn(yaw) if self.uses_yaw else 0.0
+        # Not wrapped to a half turn: the hand looks the same turned by pi, but what it holds
+        # does not (a peg would point backwards), and a wrapped goal near ±pi/2 flips to the
+        # other side, so the OSC turns the long way round.
+        heading = float(yaw) if self.uses_yaw else 0.0
         rotvec = Rotation.from_matrix(gripper_down_matrix(heading)).as_rotvec()
         grip = np.full(self.gripper_dof, float(gripper))
         action = np.concatenate([pos, rotvec, grip])

@@ -135,7 +135,7 @@ def _move_bins(env):
 
 
 # Rotational symmetry order about the vertical axis (0: round, no heading). Entities not
-# listed have none (order 1): door, handle, peg (tip vs. body), hole, bin.
+# listed have none (order 1): door, handle, peg (tip vs. body), peg_tip, hole, bin.
 # The round nut counts as round: its ring (an octagon of walls) can be pinched anywhere, so
 # grasp offsets and headings for it are in the world frame, as in MAPLE. In its own frame (to
 # grasp the handle, which points in a random direction) the wrist would have to turn up to a
@@ -191,6 +191,7 @@ class Entities:
             self._bodies["bin"] = env.bin_body_id
         elif name == "PegInHole":
             self._bodies["peg"], self._geoms["peg"] = env.peg_body_id, env.peg
+            self._sites["peg_tip"] = env.peg_tip_site_id  # where MAPLE affords the grasp
             self._bodies["hole"] = env.hole_body_id
 
     def pos(self, entity: str) -> np.ndarray:
