@@ -28,6 +28,9 @@ METHODS = {
     "bebop-cascaded": ["--cascaded"],
     "trees-std": ["--uncertainty", "trees"],
     "random": ["--search", "random"],
+    # bebop with an all-uniform initial design (the design before the defaults joined it):
+    # what the search finds without the task file's defaults.
+    "bebop-uniform": ["--design-start", "random"],
 }
 TASKS = ["lift", "pnp", "stack", "nut", "door", "cleanup", "peg", "wipe"]
 
