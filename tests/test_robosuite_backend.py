@@ -319,3 +319,21 @@ def test_an_atomic_yaw_points_a_held_peg_whichever_way_it_was_grasped():
         assert min(headings) < -np.pi / 2 < max(headings)
     finally:
         peg.close()
+
+
+def test_a_long_grasp_turn_is_capped_per_step_and_finishes_in_time():
+    """Seed 1338 puts the peg along y: grasping across its tip needs a 1.3 rad turn. Sent the
+    whole turn at once, the OSC dragged the hand sideways and the grasp ran out of its 20
+    steps; with MAPLE's 0.5 rad-per-step cap the turn and the approach finish together."""
+    peg = RobosuiteBackend(PEG_ENV, PEG_OBJECTS)
+    try:
+        peg.reset(1338)
+        assert abs(peg.observe("yaw", "peg") + 1.29) < 0.05
+        turns = []
+        peg.on_step = lambda: turns.append(peg.commander.eef_yaw())
+        result = peg.run_primitive("grasp", {"object": "peg", "offset": np.array([-0.1, 0.0, 0.0]), "yaw": 0.0}, 150)
+        assert result.completed and result.steps <= STEP_LIMITS["grasp"] and peg.observe("holding", "peg")
+        assert max(abs(b - a) for a, b in zip([0.0] + turns, turns)) <= 0.5
+    finally:
+        peg.on_step = None
+        peg.close()

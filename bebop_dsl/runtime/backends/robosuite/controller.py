@@ -25,6 +25,7 @@ HOME_HEADING = -np.pi / 2
 _GRIPPER_DOWN = np.diag([-1.0, 1.0, -1.0])  # Ry(pi): z axis pointing down
 
 YAW_TOLERANCE = 0.20  # rad: MAPLE's orientation-reached test
+MAX_TURN_PER_STEP = 0.5  # rad: MAPLE's OSC_POSITION_YAW output_max for yaw
 
 
 def wrap_angle(angle: float) -> float:
@@ -101,9 +102,16 @@ class ArmCommander:
         lo, hi = self.settings.position_limits
         pos = np.clip(np.asarray(goal_pos, float), lo, hi)
         # Not wrapped to a half turn: the hand looks the same turned by pi, but what it holds
-        # does not (a peg would point backwards), and a wrapped goal near ±pi/2 flips to the
-        # other side, so the OSC turns the long way round.
-        heading = float(yaw) if self.uses_yaw else 0.0
+        # does not (a peg would point backwards), and a wrapped goal near ±pi/2 flipped to the
+        # other side, so the OSC turned the long way round.
+        heading = 0.0
+        if self.uses_yaw:
+            # MAPLE's OSC_POSITION_YAW takes deltas with output_max 0.5 rad of yaw per step.
+            # Our absolute goal gets the same cap: given a whole 1.3 rad turn at once, the OSC
+            # saturates the arm's torques and drags the hand sideways (a peg grasp then ran out
+            # of its 20 steps); capped, the same turn and the approach both finish in time.
+            current = self.eef_yaw()
+            heading = current + float(np.clip(wrap_angle(float(yaw) - current), -MAX_TURN_PER_STEP, MAX_TURN_PER_STEP))
         rotvec = Rotation.from_matrix(gripper_down_matrix(heading)).as_rotvec()
         grip = np.full(self.gripper_dof, float(gripper))
         action = np.concatenate([pos, rotvec, grip])
