@@ -168,6 +168,20 @@ def test_push_to_moves_the_cube_toward_the_goal(lift):
     assert after < before - 0.03
     # it started behind the cube, on the side away from the goal
     assert result.target[1] < lift.observe("pos", "cube")[1]
+    # done only once the cube is there (origin + goal: the Lift origin is the table centre)
+    inputs = {"object": "cube", "goal": goal, "distance": 0.15}
+    assert lift.primitive_done("push_to", inputs, 1) == (after < 0.05)
+
+
+def test_push_to_strokes_through_to_the_goal_not_just_by_distance(lift):
+    """The paper's push goes to the goal position. A stroke capped at `distance` (0.1 here)
+    could move the cube at most about 5 cm past where it started."""
+    lift.reset(6)
+    goal = np.array([0.0, 0.12, 0.0])
+    start = lift.observe("pos", "cube")
+    lift.run_primitive("push_to", {"object": "cube", "goal": goal, "distance": 0.1}, 150)
+    moved = np.linalg.norm(lift.observe("pos", "cube")[:2] - start[:2])
+    assert moved > 0.08
 
 
 def test_atomic_takes_one_bounded_step_toward_the_target(lift):

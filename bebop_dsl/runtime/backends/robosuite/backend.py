@@ -471,8 +471,7 @@ class RobosuiteBackend:
             return
         direction = np.append(to_goal / gap, 0.0)
         start = np.clip(obj_pos - direction * distance / 2, lo, hi)
-        travel = min(distance, float(np.linalg.norm(goal[:2] - start[:2])))
-        end = np.clip(start + direction * travel, lo, hi)
+        end = np.clip(np.append(goal[:2], start[2]), lo, hi)
         result.target = start
         # Keep the heading the gripper has: turning the wrist costs steps, and a closed
         # gripper pushes a box with either face.
@@ -516,8 +515,11 @@ class RobosuiteBackend:
 
     # ------------------------------------------------------------------ completion tests
     def primitive_done(self, name: str, inputs: dict, calls: int) -> bool:
-        if name in ("push", "push_to"):
+        if name == "push":
             return calls >= 1
+        if name == "push_to":
+            goal = self.settings.origin + np.asarray(inputs["goal"], float)
+            return bool(np.linalg.norm(self._pos(inputs["object"])[:2] - goal[:2]) < CARRY_THRESHOLD)
         if name == "open":
             # Open = the fingers are being driven apart (integrated command below neutral) and
             # hold nothing. "Fully open" would take 10 steps from closed, more than open's 4.
