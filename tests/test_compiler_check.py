@@ -198,3 +198,9 @@ def test_horizon_must_be_a_positive_integer():
     diags = errors_of(text)
     assert [(d.line, d.col, d.message) for d in diags] == [
         (2, 18, "env `horizon` must be a positive whole number of atomic steps")]
+
+
+def test_override_of_an_unknown_behavior_or_condition():
+    diags = errors_of(task("goal grasped(a)\noverride nothing.x in 0 .. 1"))
+    assert where(diags[0]) == (6, 10) and diags[0].message.startswith("unknown action or condition `nothing`")
+    assert "grasped" in diags[0].message  # conditions are among the names it suggests

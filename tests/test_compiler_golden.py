@@ -139,3 +139,12 @@ def test_param_refs_resolve():
     assert found and found <= groups
     assert "atomic[1].offset" in found
     assert {n: p["default"] for n, p in ((p["name"], p) for p in doc["parameters"])}["atomic[1].offset.y"] == -0.15
+
+
+def test_a_task_overrides_a_condition_parameter_but_not_one_its_goal_fixes():
+    """door.goal overrides the handle threshold (`override angle_above.threshold ...`); the
+    goal's own `with threshold = 0.3` on the door stays fixed."""
+    doc = json.loads(compile_to_text("domains/robosuite.bdl", "tasks/door.goal"))
+    th = {p["name"]: p for p in doc["parameters"] if p["name"].startswith("angle_above")}
+    assert th["angle_above[0].threshold"]["learnable"] is False and th["angle_above[0].threshold"]["default"] == 0.3
+    assert th["angle_above[1].threshold"]["learnable"] is True and th["angle_above[1].threshold"]["default"] == 0.5

@@ -660,10 +660,15 @@ def check_task(task: m.Task, source: str, domain: m.Domain) -> None:
                                              f"on line {a.pos.line}")
     for ov in task.overrides:
         b = domain.behavior(ov.behavior)
-        if b is None:
-            c.report(ov.pos, f"unknown action `{ov.behavior}`" + _known_names(domain.behaviors))
+        cond = domain.condition(ov.behavior) if b is None else None
+        if b is None and cond is None:
+            c.report(ov.pos, f"unknown action or condition `{ov.behavior}`"
+                     + _known_names(list(domain.behaviors) + list(domain.conditions)))
             continue
-        p = resolve_param(domain, b, ov.param)
+        if cond is not None:  # a condition's learnable parameter (Door's handle threshold)
+            p = next((q for q in cond.params if q.name == ov.param), None)
+        else:
+            p = resolve_param(domain, b, ov.param)
         if p is None:
             c.report(ov.pos, f"`{ov.behavior}` has no parameter `{ov.param}`")
             continue

@@ -77,6 +77,10 @@ class Expander:
             if s is not None:  # a goal setting fixes the parameter
                 decl = m.ParamDecl(decl.name, "float" if decl.kind == "real" else decl.kind, False,
                                    default=s.value, pos=decl.pos)
+            else:  # else the task's overrides of this condition's parameter apply
+                for ov in self.task.overrides:
+                    if ov.behavior == cond.name and ov.param == decl.name:
+                        decl = apply_override(decl, ov)
             params.append(decl)
         values = dict(p.fact.binding)
         label_values = dict(values)
