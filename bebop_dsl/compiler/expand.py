@@ -78,9 +78,7 @@ class Expander:
                 decl = m.ParamDecl(decl.name, "float" if decl.kind == "real" else decl.kind, False,
                                    default=s.value, pos=decl.pos)
             else:  # else the task's overrides of this condition's parameter apply
-                for ov in self.task.overrides:
-                    if ov.behavior == cond.name and ov.param == decl.name:
-                        decl = apply_override(decl, ov)
+                decl = self.overridden(decl, [cond.name])
             params.append(decl)
         values = dict(p.fact.binding)
         label_values = dict(values)
@@ -140,15 +138,15 @@ class Expander:
         """The action's parameters after the alias's and then the task's overrides."""
         own = {p.name: p for p in alias.params} if alias is not None else {}
         names = [action.name] + ([alias.name] if alias is not None else [])  # most specific last
-        result = []
-        for p in action.params:
-            p = own.get(p.name, p)
-            for behavior_name in names:
-                for ov in self.task.overrides:
-                    if ov.behavior == behavior_name and ov.param == p.name:
-                        p = apply_override(p, ov)
-            result.append(p)
-        return result
+        return [self.overridden(own.get(p.name, p), names) for p in action.params]
+
+    def overridden(self, p: m.ParamDecl, names: list[str]) -> m.ParamDecl:
+        """``p`` after the task's overrides naming it under any of ``names`` (later ones win)."""
+        for name in names:
+            for ov in self.task.overrides:
+                if ov.behavior == name and ov.param == p.name:
+                    p = apply_override(p, ov)
+        return p
 
 
 def apply_override(p: m.ParamDecl, ov: m.OverrideDecl) -> m.ParamDecl:

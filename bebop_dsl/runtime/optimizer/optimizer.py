@@ -113,6 +113,8 @@ class Optimizer:
 
         self._prior = GaussianPrior(space, self.priors) if self.priors else None
         self._design = RandomDesign(space, self._prior, start=design_start)
+        # Random search: the uniform design, never ending (its point 0 as the design's).
+        self._random = RandomDesign(space, None, start=design_start)
         self._maximizer = LocalSearch(space)
         self._params: list[dict] = []
         self._X: list[np.ndarray] = []
@@ -191,9 +193,7 @@ class Optimizer:
     # -- the proposal ----------------------------------------------------------------------------
     def _propose(self, k: int, rng: np.random.Generator) -> np.ndarray:
         if self.search == "random":
-            if k == 0 and self.design_start == "defaults":
-                return self.space.to_unit(self.space.defaults())
-            return self.space.sample_unit(rng, 1)[0]
+            return self._random.point(k, rng)
         n = self.n_observed
         # Phase by suggestions (a batch of initial points can be out before any result is back),
         # but no more design once enough data exist, and never fit a model on fewer than 2 points.

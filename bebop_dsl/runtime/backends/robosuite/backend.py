@@ -457,11 +457,15 @@ class RobosuiteBackend:
         result.target = start
         self._push_stroke(result, limit, start, end, goal_yaw)
 
+    def _push_to_goal(self, inputs) -> np.ndarray:
+        """Where push_to sends its object: origin + goal."""
+        return self.settings.origin + np.asarray(inputs["goal"], float)
+
     def _run_push_to(self, inputs, limit, result):
-        """Push `object` toward origin + goal: start distance/2 behind it, stroke up to distance."""
+        """Push `object` to origin + goal: start distance/2 behind it, stroke through to the goal."""
         lo, hi = self.settings.push_bounds
         obj_pos = self._pos(inputs["object"])
-        goal = self.settings.origin + np.asarray(inputs["goal"], float)
+        goal = self._push_to_goal(inputs)
         distance = max(0.0, float(inputs["distance"]))
         to_goal = goal[:2] - obj_pos[:2]
         gap = float(np.linalg.norm(to_goal))
@@ -518,8 +522,8 @@ class RobosuiteBackend:
         if name == "push":
             return calls >= 1
         if name == "push_to":
-            goal = self.settings.origin + np.asarray(inputs["goal"], float)
-            return bool(np.linalg.norm(self._pos(inputs["object"])[:2] - goal[:2]) < CARRY_THRESHOLD)
+            gap = self._pos(inputs["object"])[:2] - self._push_to_goal(inputs)[:2]
+            return bool(np.linalg.norm(gap) < CARRY_THRESHOLD)
         if name == "open":
             # Open = the fingers are being driven apart (integrated command below neutral) and
             # hold nothing. "Fully open" would take 10 steps from closed, more than open's 4.

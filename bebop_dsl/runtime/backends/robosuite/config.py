@@ -141,6 +141,12 @@ def _positive(value, key, kind=float):
     return kind(value)
 
 
+def _number(value, key):
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise BackendConfigError(f"{key} must be a number, got {value!r}", key)
+    return float(value)
+
+
 def parse_env(env: dict) -> BackendSettings:
     """Validate a tree's `env` block and fill in MAPLE defaults.
 
@@ -166,12 +172,8 @@ def parse_env(env: dict) -> BackendSettings:
         raise BackendConfigError(
             f"{name} on robosuite 1.5.2 takes no table_offset (its table is fixed)", "env.table_offset")
     bounds = _box(env.get("bounds", d.bounds), "env.bounds")
-    lift_height = env.get("lift_height", d.lift_height)
-    if isinstance(lift_height, bool) or not isinstance(lift_height, (int, float)):
-        raise BackendConfigError(f"env.lift_height must be a number, got {lift_height!r}", "env.lift_height")
-    carry_height = env.get("carry_height", lift_height)
-    if isinstance(carry_height, bool) or not isinstance(carry_height, (int, float)):
-        raise BackendConfigError(f"env.carry_height must be a number, got {carry_height!r}", "env.carry_height")
+    lift_height = _number(env.get("lift_height", d.lift_height), "env.lift_height")
+    carry_height = _number(env.get("carry_height", lift_height), "env.carry_height")
     return BackendSettings(
         name=name,
         horizon=_positive(env.get("horizon", d.horizon), "env.horizon", int),
@@ -183,8 +185,8 @@ def parse_env(env: dict) -> BackendSettings:
         push_bounds=_box(env["push_bounds"], "env.push_bounds") if "push_bounds" in env
         else (bounds if "bounds" in env else np.asarray(d.push_bounds, float)),
         position_limits=np.asarray(d.position_limits, float),
-        lift_height=float(lift_height),
-        carry_height=float(carry_height),
+        lift_height=lift_height,
+        carry_height=carry_height,
         controller=controller,
         reward_scale=_positive(env.get("reward_scale", 5.0), "env.reward_scale"),
         table_offset=(_vec3(env["table_offset"], "env.table_offset") if "table_offset" in env
