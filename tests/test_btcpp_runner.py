@@ -117,8 +117,8 @@ class FaultyToy(ToyBackend):
         super().reset(seed)
         self.n_calls = 0
 
-    def run_primitive(self, name, inputs, max_steps):
-        result = super().run_primitive(name, inputs, max_steps)
+    def run_primitive(self, name, inputs, max_steps, stop=None):
+        result = super().run_primitive(name, inputs, max_steps, stop)
         self.n_calls += 1
         if self.n_calls == 3:
             return PrimitiveResult(result.steps, result.rewards, False, result.target, fault="unstable contact")

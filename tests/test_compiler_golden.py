@@ -147,4 +147,4 @@ def test_a_task_overrides_a_condition_parameter_but_not_one_its_goal_fixes():
     doc = json.loads(compile_to_text("domains/robosuite.bdl", "tasks/door.goal"))
     th = {p["name"]: p for p in doc["parameters"] if p["name"].startswith("angle_above")}
     assert th["angle_above[0].threshold"]["learnable"] is False and th["angle_above[0].threshold"]["default"] == 0.3
-    assert th["angle_above[1].threshold"]["learnable"] is True and th["angle_above[1].threshold"]["default"] == 0.5
+    assert th["angle_above[1].threshold"]["learnable"] is True and th["angle_above[1].threshold"]["default"] == 0.95

@@ -4,6 +4,7 @@ from pathlib import Path
 
 import pytest
 
+from bebop_dsl.runtime.backends.toy import ToyBackend
 from bebop_dsl.runtime.policy import FAILURE_PENALTY, Policy
 
 FIXTURES = Path(__file__).parent / "fixtures"
@@ -59,3 +60,56 @@ def test_a_tree_asking_for_what_the_backend_lacks_is_refused_when_bound():
         Policy(tree)
     assert "node n1 (cube at none (0, 0, 0.1)) uses the observable 'temperature'" in str(err.value)
     assert "runs the primitive 'teleport', which the toy backend does not have" in str(err.value)
+
+
+def _reach_steps(result):
+    return sum(c.steps for c in result.calls if c.primitive == "reach")
+
+
+def test_a_goal_that_comes_true_mid_primitive_stops_it(policy):
+    # The reach aims 5 cm past the goal; the cube enters the goal's 6 cm ball on the way.
+    policy.values.assign("grasp[0].offset", (0.0, 0.0, 0.0))
+    policy.values.assign("reach[0].offset", (0.0, 0.0, 0.15))
+    reactive = policy.run_episode(3)
+    policy.guards = {}  # the same tree without its guards: the reach runs to its target
+    plain = policy.run_episode(3)
+    assert reactive.success and plain.success
+    assert 0 < _reach_steps(reactive) < _reach_steps(plain)
+    assert reactive.steps < plain.steps
+
+
+def test_an_action_is_guarded_by_the_fallback_conditions_left_of_it():
+    from bebop_dsl.runtime.policy import guards
+
+    tree = json.loads((Path(__file__).parent / "golden" / "door.json").read_text())
+    door_open = tree["root"]["children"][0]["check"]
+    handle_turned = tree["root"]["children"][1]["children"][0]["children"][0]["check"]
+    assert guards(tree["root"]) == {"n6": [door_open, handle_turned], "n7": [door_open, handle_turned], "n8": [door_open]}
+
+
+class SlippyToy(ToyBackend):
+    """The toy world in which the cube slips out of the hand at the end of the first reach."""
+
+    def reset(self, seed):
+        super().reset(seed)
+        self.slipped = False
+
+    def run_primitive(self, name, inputs, max_steps, stop=None):
+        result = super().run_primitive(name, inputs, max_steps, stop)
+        if name == "reach" and self.held is not None and not self.slipped:
+            self.slipped = True
+            self.objects[self.held][2] = self.origin[2]  # back on the table
+            self.held = None
+        return result
+
+
+def test_a_tree_that_succeeds_without_its_goal_is_ticked_again_and_retries():
+    tree = json.loads((FIXTURES / "toy_lift.json").read_text())
+    policy = Policy(tree, backend=SlippyToy(tree["env"], tree["objects"]))
+    policy.values.assign("grasp[0].offset", (0.0, 0.0, 0.0))
+    result = policy.run_episode(3)
+    # The first reach "arrived" with an empty hand: the tree returned Success but its goal
+    # was false, so the next tick grasped again; the episode ended on the tick that found
+    # the goal true without acting.
+    assert [c.primitive for c in result.calls] == ["grasp", "reach", "grasp", "reach"]
+    assert result.status == "success" and result.success

@@ -7,7 +7,7 @@ else crosses this boundary, so adding a simulator means writing one class.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Mapping, Protocol, runtime_checkable
+from typing import Callable, Mapping, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -33,6 +33,7 @@ class PrimitiveResult:
     completed: bool = False
     target: np.ndarray | None = None
     fault: str | None = None
+    preempted: bool = False  # ended early because `stop()` held after a step
 
 
 @runtime_checkable
@@ -45,7 +46,11 @@ class Backend(Protocol):
 
     def observe(self, name: str, *args): ...
 
-    def run_primitive(self, name: str, inputs: dict, max_steps: int) -> PrimitiveResult: ...
+    def run_primitive(self, name: str, inputs: dict, max_steps: int,
+                      stop: Callable[[], bool] | None = None) -> PrimitiveResult:
+        """Run one primitive call of at most `max_steps` atomic steps. After each step the
+        call ends early (`preempted`) when `stop()` holds."""
+        ...
 
     def primitive_done(self, name: str, inputs: dict, calls: int) -> bool: ...
 

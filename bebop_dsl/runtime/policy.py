@@ -7,10 +7,18 @@ plays one episode with the accounting of the paper (DESIGN.md §5):
 - one primitive call per tick: an action that runs its primitive returns RUNNING, and the
   next tick asks the backend whether the primitive's own end condition holds;
 - the horizon counts atomic (controller) steps, not ticks;
-- if the tree returns Success or Failure before the horizon, the last step's reward is
-  extrapolated over the remaining steps;
+- the episode ends when the tree returns Failure, or returns Success on a tick that ran no
+  primitive (its goals hold, or none of its actions has anything left to do). A tree that
+  returns Success after acting is ticked again, as a BT runs: if an action "succeeded"
+  without making its goal true (the hand slipped off the door handle), the tree retries
+  instead of the episode being scored as finished;
+- if the episode ends before the horizon, the last step's reward is extrapolated over the
+  remaining steps;
 - a tree that returns Failure gets -500 (training reward only);
 - every primitive call outside its affordance region costs 15·(1 − aff)·steps (training only);
+- a running primitive ends after the atomic step at which a condition that guards it holds:
+  a condition left of it under a fallback, whose success means the next tick would not reach
+  it (the tree reacts at controller rate to its goals, not only between calls);
 - success is the environment's own test at the end of the episode.
 """
 from __future__ import annotations
@@ -134,6 +142,7 @@ class ActionNode(py_trees.behaviour.Behaviour):
 
 
 _STATUS = {"success": Status.SUCCESS, "failure": Status.FAILURE, "running": Status.RUNNING}
+_OUTCOME = {Status.SUCCESS: "success", Status.FAILURE: "failure"}
 
 
 _COMPOSITES = {
@@ -147,6 +156,21 @@ def _nodes(node: dict):
     yield node
     for child in node.get("children", []):
         yield from _nodes(child)
+
+
+def guards(node: dict, above: tuple = ()) -> dict[str, list[dict]]:
+    """For each action id, the checks of the conditions that preempt it: each fallback's
+    condition children left of the child the action is under. When one holds, the fallback
+    succeeds without ticking the action, so its primitive can stop."""
+    found: dict[str, list[dict]] = {}
+    if node["type"] == "action":
+        found[node["id"]] = list(above)
+    left: list[dict] = []
+    for child in node.get("children", []):
+        found.update(guards(child, above + tuple(left)))
+        if node["type"] == "fallback" and child["type"] == "condition":
+            left.append(child["check"])
+    return found
 
 
 def mismatches(tree: dict, backend: Backend) -> list[str]:
@@ -200,6 +224,7 @@ class BoundTree:
         self.use_affordances = True  # False: the affordance penalty is left out of `reward`
         self.evaluator = Evaluator(self.backend.observe, self._param)
         self.episode = _Episode(self.horizon)
+        self.guards = guards(tree["root"])
 
     def _param(self, name: str):
         return self.values[name]
@@ -234,7 +259,9 @@ class BoundTree:
             episode.failed_node = spec["id"]
             return "failure", calls
         regions = self.affordance_regions(primitive)
-        result: PrimitiveResult = self.backend.run_primitive(primitive, inputs, episode.remaining)
+        checks = self.guards.get(spec["id"])
+        stop = (lambda: any(self.evaluator.truth(c) for c in checks)) if checks else None
+        result: PrimitiveResult = self.backend.run_primitive(primitive, inputs, episode.remaining, stop)
         calls += 1
         episode.record(spec["id"], primitive, result, affordance(regions, result.target))
         if result.fault:
@@ -244,6 +271,13 @@ class BoundTree:
         return "running", calls
 
     # --- episode start and end --------------------------------------------------------------
+
+    def episode_over(self, status: str, steps_before: int) -> bool:
+        """Whether the episode ends after a tick that returned `status` ("success" |
+        "failure" | "running"); `steps_before` is the step count before that tick."""
+        if status == "failure" or self.episode.remaining <= 0:
+            return True
+        return status == "success" and self.episode.steps == steps_before
 
     def start_episode(self, seed: int) -> _Episode:
         """Reset the backend and the bookkeeping for a new episode."""
@@ -304,12 +338,14 @@ class Policy(BoundTree):
         episode = self.start_episode(seed)
         self.root.stop(Status.INVALID)  # forget statuses and running children of the last episode
         status = Status.RUNNING
-        for _ in range(self.horizon + 1):  # every RUNNING tick uses at least one step
+        outcome = "running"
+        for _ in range(self.horizon + 1):  # every tick that does not end the episode uses a step
+            steps_before = episode.steps
             self.root.tick_once()
-            status = self.root.status
-            if status != Status.RUNNING or episode.remaining <= 0:
+            outcome = _OUTCOME.get(self.root.status, "running")
+            if self.episode_over(outcome, steps_before):
                 break
-        return self.finish_episode(seed, {Status.SUCCESS: "success", Status.FAILURE: "failure"}.get(status, "running"))
+        return self.finish_episode(seed, outcome)
 
 
 def summarize(results: list[EpisodeResult]) -> dict[str, Any]:

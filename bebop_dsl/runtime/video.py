@@ -116,10 +116,10 @@ def record_episodes(policy, seeds: list[int], path: str, width: int = 480, heigh
         image = backend.render_frame(width, height, camera)
         writer.add(caption(image, [f"{title}  seed {state['seed']}", state["doing"], *extra]))
 
-    def running(name, inputs, max_steps):
+    def running(name, inputs, max_steps, stop=None):
         subject = inputs.get("object") or inputs.get("frame") or ""
         state["doing"] = f"{name} {subject}".strip()
-        return run_primitive(name, inputs, max_steps)
+        return run_primitive(name, inputs, max_steps, stop)
 
     backend.run_primitive = running  # this backend instance only, while recording
     backend.on_step = frame

@@ -71,9 +71,10 @@ class ToyBackend:
         cube = next(iter(self.objects.values()))
         return float(1.0 - np.tanh(10.0 * np.linalg.norm(cube - self.goal))) + (0.25 if self.held else 0.0)
 
-    def run_primitive(self, name: str, inputs: dict, max_steps: int) -> PrimitiveResult:
+    def run_primitive(self, name: str, inputs: dict, max_steps: int, stop=None) -> PrimitiveResult:
         target = self._target(name, inputs)
         rewards: list[float] = []
+        preempted = False
         for _ in range(min(max_steps, LIMITS[name])):
             if name == "open":
                 self.held = None
@@ -85,11 +86,14 @@ class ToyBackend:
                 if self.held is not None:
                     self.objects[self.held] = self.objects[self.held] + move
             rewards.append(self._reward())
+            if stop is not None and stop():
+                preempted = True
+                break
             if name != "open" and np.linalg.norm(target - self.eef) < THRESHOLD:
                 break
         if name == "grasp" and np.linalg.norm(inputs["offset"]) < GRIP_TOLERANCE and np.linalg.norm(target - self.eef) < THRESHOLD:
             self.held = inputs["object"]
-        return PrimitiveResult(len(rewards), rewards, self.primitive_done(name, inputs, 1), target)
+        return PrimitiveResult(len(rewards), rewards, self.primitive_done(name, inputs, 1), target, preempted=preempted)
 
     def primitive_done(self, name: str, inputs: dict, calls: int) -> bool:
         if name == "open":

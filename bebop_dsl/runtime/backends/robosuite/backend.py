@@ -55,6 +55,10 @@ class SimulationFault(RuntimeError):
     """The simulation became unusable during a primitive call (ends the episode)."""
 
 
+class _Preempted(Exception):
+    """The caller's stop() held after a step: the primitive call ends there."""
+
+
 def _rz(yaw: float) -> np.ndarray:
     c, s = math.cos(yaw), math.sin(yaw)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -130,6 +134,7 @@ class RobosuiteBackend:
         self._last_aims: dict[str, tuple] = {}
         # Called after every atomic step (e.g. to record a video frame); None: nothing.
         self.on_step = None
+        self._stop = None  # the running call's stop(), see run_primitive
 
     def render_frame(self, width: int = 480, height: int = 360, camera: str = "frontview"):
         """An RGB image of the scene now (needs render=True: an offscreen OpenGL context)."""
@@ -266,6 +271,8 @@ class RobosuiteBackend:
             result.rewards.append(0.0)  # keep len(rewards) == steps; the episode is failed anyway
             raise
         result.rewards.append(float(reward))
+        if self._stop is not None and self._stop():
+            raise _Preempted
 
     def inject_fault(self, kind: str = "nan_qvel") -> None:
         """Test hook: corrupt the live simulation so the next step faults.
@@ -282,7 +289,7 @@ class RobosuiteBackend:
             raise ValueError(f"unknown fault kind {kind!r}")
 
     # ------------------------------------------------------------------ primitives
-    def run_primitive(self, name: str, inputs: dict, max_steps: int) -> PrimitiveResult:
+    def run_primitive(self, name: str, inputs: dict, max_steps: int, stop=None) -> PrimitiveResult:
         if name not in self.primitives:
             raise KeyError(f"unknown primitive {name!r} (known: {', '.join(self.primitives)})")
         missing = [k for k in self.primitives[name] if k not in inputs]
@@ -295,8 +302,11 @@ class RobosuiteBackend:
             return result
         if hasattr(self.env, "start_primitive"):  # per-call statistics (MapleWipe's force terms)
             self.env.start_primitive()
+        self._stop = stop
         try:
             getattr(self, f"_run_{name}")(inputs, limit, result)
+        except _Preempted:
+            result.preempted = True
         except SimulationFault as fault:
             result.fault = str(fault)
             result.completed = False
@@ -305,6 +315,8 @@ class RobosuiteBackend:
             result.fault = f"{type(exc).__name__}: {exc}"
             result.completed = False
             self._faulted = result.fault
+        finally:
+            self._stop = None
         return result
 
     def _reach_target(self, frame: str, offset) -> np.ndarray:
