@@ -109,3 +109,25 @@ def test_subprocess_no_traceback(tmp_path):
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr + proc.stdout
     assert f"{bad.as_posix()}:2:19: error: syntax error: unexpected end of file" in proc.stderr
+
+
+@pytest.mark.parametrize("edit, message", [
+    (("carry_height: 1.0", 'carry_height: "high"'), "env.carry_height must be a number, got 'high'"),
+    (("lift_height: 0.95", "lift_heigth: 0.95"), "unknown robosuite env setting 'lift_heigth'"),
+    (("env NutAssemblyRound", "env NutAssembly"), "unknown robosuite environment 'NutAssembly'"),
+    (("object nut = round_nut", "object nut = square_nut"), "NutAssemblyRound has no entity 'square_nut'"),
+])
+def test_the_backend_checks_env_settings_and_bindings_at_compile_time(tmp_path, edit, message):
+    """What only the backend knows (its settings, their kinds, its entities) is still reported
+    against the goal file's line, by `compile` and `check`, without starting the simulator."""
+    text = (ROOT / "tasks/nut.goal").read_text()
+    old, new = edit
+    assert old in text
+    bad = tmp_path / "bad.goal"
+    bad.write_text(text.replace(old, new))
+    line = next(i for i, l in enumerate(bad.read_text().splitlines(), 1) if new in l)
+    for command in ("compile", "check"):
+        result = run(command, DOMAIN, str(bad))
+        assert result.exit_code == 2
+        assert f"{bad.as_posix()}:{line}:" in result.output and f"error: {message}" in result.output
+        assert "Traceback" not in result.output

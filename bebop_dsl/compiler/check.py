@@ -681,7 +681,28 @@ def check_task(task: m.Task, source: str, domain: m.Domain) -> None:
             c.check_range(f"{ov.behavior}.{ov.param}", p.kind, p.low, p.high, ov.fixed, None, "fixed value")
             continue
         c.check_range(f"{ov.behavior}.{ov.param}", p.kind, ov.low, ov.high, ov.default, ov.std)
+    if task.env is not None and not c.diagnostics:
+        check_backend_config(c, task, domain)
     c.raise_if_any()
+
+
+def check_backend_config(c: Checker, task: m.Task, domain: m.Domain) -> None:
+    """Ask the backend whether it has the env settings and object bindings the task names, so
+    a misspelt key or a value of the wrong kind is reported here, not when a run starts."""
+    from bebop_dsl.compiler.emit import env_json  # emit imports this module
+    from bebop_dsl.runtime.backend import BackendConfigError, check_config
+
+    objects = {o.name: {"binding": o.binding, "tags": list(o.tags)} for o in task.objects}
+    try:
+        check_config(domain.backend or domain.name, env_json(task), objects)
+    except BackendConfigError as err:
+        section, _, name = (err.key or "").partition(".")
+        pos = task.env.pos
+        if section == "env":
+            pos = next((e.pos for e in task.env.entries if e.key == name), task.env.pos)
+        elif section == "objects":
+            pos = next((o.pos for o in task.objects if o.name == name), task.pos)
+        c.report(pos, str(err))
 
 
 def check_env(c: Checker, env: m.EnvDecl) -> None:

@@ -14,7 +14,7 @@ import mujoco
 import numpy as np
 
 from bebop_dsl.runtime.backend import BackendConfigError, PrimitiveResult
-from bebop_dsl.runtime.backends.robosuite.config import BackendSettings, parse_env
+from bebop_dsl.runtime.backends.robosuite.config import BackendSettings, parse_env, parse_objects
 from bebop_dsl.runtime.backends.robosuite.controller import (
     YAW_TOLERANCE, ArmCommander, binarise_gripper, nearest_heading, wrap_angle, wrap_half_turn, yaw_error,
 )
@@ -124,7 +124,7 @@ class RobosuiteBackend:
 
     def __init__(self, env: dict, objects: dict, render: bool = False):
         self.settings: BackendSettings = parse_env(env)
-        self.bindings = self._parse_objects(objects, self.settings)
+        self.bindings = parse_objects(objects, self.settings)
         self.env = make_env(self.settings, offscreen=render)
         self.env.reset()
         self.entities = Entities(self.env, self.settings)
@@ -140,25 +140,6 @@ class RobosuiteBackend:
         """An RGB image of the scene now (needs render=True: an offscreen OpenGL context)."""
         image = self.env.sim.render(width=width, height=height, camera_name=camera)
         return np.ascontiguousarray(image[::-1])  # MuJoCo's rows run bottom-up
-
-    # ------------------------------------------------------------------ setup
-    @staticmethod
-    def _parse_objects(objects: dict, settings: BackendSettings) -> dict[str, str]:
-        if not isinstance(objects, dict):
-            raise BackendConfigError("objects must be a mapping", "objects")
-        known = settings.defaults.entities
-        bindings = {}
-        for task_name, spec in objects.items():
-            key = f"objects.{task_name}"
-            if task_name == "none":
-                raise BackendConfigError("'none' is the task origin and cannot be bound", key)
-            binding = spec.get("binding") if isinstance(spec, dict) else None
-            if binding not in known:
-                raise BackendConfigError(
-                    f"{settings.name} has no entity {binding!r} for object {task_name!r} "
-                    f"(entities: {', '.join(known)})", key)
-            bindings[task_name] = binding
-        return bindings
 
     # ------------------------------------------------------------------ episodes
     def reset(self, seed: int) -> None:

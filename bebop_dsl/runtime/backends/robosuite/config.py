@@ -193,3 +193,30 @@ def parse_env(env: dict) -> BackendSettings:
                       else (None if d.table_offset is None else np.asarray(d.table_offset, float))),
         defaults=d,
     )
+
+
+def parse_objects(objects: dict, settings: BackendSettings) -> dict[str, str]:
+    """Validate a tree's `objects` block: task object name -> the environment entity it binds.
+
+    Raises BackendConfigError(message, "objects.<name>") for a binding the environment lacks.
+    """
+    if not isinstance(objects, dict):
+        raise BackendConfigError("objects must be a mapping", "objects")
+    known = settings.defaults.entities
+    bindings = {}
+    for task_name, spec in objects.items():
+        key = f"objects.{task_name}"
+        if task_name == "none":
+            raise BackendConfigError("'none' is the task origin and cannot be bound", key)
+        binding = spec.get("binding") if isinstance(spec, dict) else None
+        if binding not in known:
+            raise BackendConfigError(
+                f"{settings.name} has no entity {binding!r} for object {task_name!r} "
+                f"(entities: {', '.join(known)})", key)
+        bindings[task_name] = binding
+    return bindings
+
+
+def check_config(env: dict, objects: dict) -> None:
+    """Validate a tree's env and objects blocks without creating the simulation (no MuJoCo)."""
+    parse_objects(objects, parse_env(env))
