@@ -351,3 +351,19 @@ def test_a_long_grasp_turn_is_capped_per_step_and_finishes_in_time():
     finally:
         peg.on_step = None
         peg.close()
+
+
+def test_a_push_approach_keeps_descending_through_an_overshoot():
+    """After a long crossing the arm overshoots the point beside the object it descends to.
+    A push's approach keeps descending (correcting xy on the way) while within 5 cm of it;
+    the reach/grasp approach, MAPLE's, climbs back to lift height from 2 cm."""
+    from bebop_dsl.runtime.backends.robosuite.backend import PUSH_DESCENT_HYSTERESIS, Approach
+
+    start, lift = np.array([0.0, 0.0, 0.82]), 0.95
+    path = [np.array([0.0, 0.0, 0.95]), np.array([0.035, 0.0, 0.90])]  # over the start, then 3.5 cm past it
+    push = Approach(start, lift, descent_hysteresis=PUSH_DESCENT_HYSTERESIS)
+    reach = Approach(start, lift)
+    assert [push(p)[0] for p in path] == ["HOVERING", "HOVERING"]
+    assert [reach(p)[0] for p in path] == ["HOVERING", "INIT"]  # INIT: rise to lift height
+    stage, waypoint = push(np.array([0.08, 0.0, 0.88]))  # 8 cm out: too far, climb again
+    assert stage == "INIT" and waypoint[2] == lift

@@ -33,6 +33,9 @@ FIXTURE_PARTS = {"handle"}
 LIFT_HYSTERESIS = 0.06  # m: how far below lift height a call that was LIFTED stays LIFTED
 PUSH_DELTA_SCALE = np.array([0.25, 0.25, 0.05])  # MAPLE push delta_xyz_scale (delta input in [-1, 1])
 PUSH_PRESS_DEPTH = 0.02  # m: the push stroke runs this much below its start height
+# m: a push's descent to its start beside the object keeps going while within this of it in xy
+# (the arm overshoots after a long crossing; climbing back cost Cleanup's push its 20 steps).
+PUSH_DESCENT_HYSTERESIS = 0.05
 ATOMIC_MAX_MOVE = 0.05  # m per atomic step (the OSC output_max)
 ATOMIC_MAX_TURN = 0.5  # rad per atomic step
 # Measured on robosuite 1.5.2 at 10 Hz with MaplePandaGripper (0.5 per step, world.py;
@@ -64,7 +67,7 @@ def _rz(yaw: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def approach_stage(current, goal, lift_height, yaw_ok, was_lifted=False):
+def approach_stage(current, goal, lift_height, yaw_ok, was_lifted=False, descend_band=REACH_THRESHOLD):
     """MAPLE's reach state machine for one step: returns (stage, waypoint).
 
     REACHED: within REACH_THRESHOLD of the goal (and heading ok) -> hold the goal.
@@ -80,7 +83,7 @@ def approach_stage(current, goal, lift_height, yaw_ok, was_lifted=False):
     current, goal = np.asarray(current, float), np.asarray(goal, float)
     if np.linalg.norm(goal - current) < REACH_THRESHOLD and yaw_ok:
         return "REACHED", goal
-    if np.linalg.norm(goal[:2] - current[:2]) < REACH_THRESHOLD and yaw_ok:
+    if np.linalg.norm(goal[:2] - current[:2]) < descend_band and yaw_ok:
         return "HOVERING", goal
     band = LIFT_HYSTERESIS if was_lifted else REACH_THRESHOLD
     if current[2] >= lift_height - band:
@@ -91,16 +94,23 @@ def approach_stage(current, goal, lift_height, yaw_ok, was_lifted=False):
 class Approach:
     """approach_stage with the one bit of memory a call keeps (whether it has been LIFTED)."""
 
-    def __init__(self, goal, lift_height, direct=False):
+    def __init__(self, goal, lift_height, direct=False, descent_hysteresis=None):
         self.goal, self.lift_height, self.was_lifted = np.asarray(goal, float), lift_height, False
         self.direct = direct
+        # With a hysteresis, a call that has started descending keeps descending (correcting
+        # xy on the way) while it stays this close in xy, instead of climbing back to lift
+        # height when the arm overshoots the hover point.
+        self.descent_hysteresis = descent_hysteresis
+        self.descending = False
 
     def __call__(self, current, yaw_ok=True):
         if self.direct:  # MAPLE's reach_osc: the goal every step
             near = np.linalg.norm(self.goal - np.asarray(current, float)) < REACH_THRESHOLD
             return ("REACHED" if near and yaw_ok else "DIRECT"), self.goal
-        stage, waypoint = approach_stage(current, self.goal, self.lift_height, yaw_ok, self.was_lifted)
+        band = self.descent_hysteresis if self.descending and self.descent_hysteresis else REACH_THRESHOLD
+        stage, waypoint = approach_stage(current, self.goal, self.lift_height, yaw_ok, self.was_lifted, band)
         self.was_lifted |= stage == "LIFTED"
+        self.descending = stage == "HOVERING"
         return stage, waypoint
 
 
@@ -424,7 +434,7 @@ class RobosuiteBackend:
 
     def _push_stroke(self, result, limit, start, end, goal_yaw):
         """Approach `start` with the gripper closed, then stroke to `end` (MAPLE push)."""
-        approach = Approach(start, self.settings.lift_height)
+        approach = Approach(start, self.settings.lift_height, descent_hysteresis=PUSH_DESCENT_HYSTERESIS)
         pushing = False
         while result.steps < limit:
             eef = self.commander.eef_pos()
