@@ -103,13 +103,15 @@ class SlippyToy(ToyBackend):
         return result
 
 
-def test_a_tree_that_succeeds_without_its_goal_is_ticked_again_and_retries():
+def test_a_grasp_that_slipped_is_redone_by_the_reactive_sequence():
     tree = json.loads((FIXTURES / "toy_lift.json").read_text())
     policy = Policy(tree, backend=SlippyToy(tree["env"], tree["objects"]))
     policy.values.assign("grasp[0].offset", (0.0, 0.0, 0.0))
+    policy.values.assign("reach[0].offset", (0.1, 0.1, 0.1))  # ends 14 cm from the goal: no guard fires
     result = policy.run_episode(3)
-    # The first reach "arrived" with an empty hand: the tree returned Success but its goal
-    # was false, so the next tick grasped again; the episode ended on the tick that found
-    # the goal true without acting.
+    # The cube fell out of the hand at the end of the first reach. The sequence re-checks the
+    # grasp on every tick (memory=False), so it grasped the fallen cube and reached again; the
+    # tree then succeeded (both actions done) with the cube in the wrong place, which ends the
+    # episode: a Success is not re-ticked.
     assert [c.primitive for c in result.calls] == ["grasp", "reach", "grasp", "reach"]
-    assert result.status == "success" and result.success
+    assert result.status == "success"

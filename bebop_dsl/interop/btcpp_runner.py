@@ -147,8 +147,7 @@ class BTCPPPolicy(BoundTree):
         self.bt_tree.halt_tree()  # forget running nodes of the last episode
         self.calls.clear()
         status = "running"
-        for _ in range(self.horizon + 1):  # every tick that does not end the episode uses a step
-            steps_before = episode.steps
+        for _ in range(self.horizon + 1):  # every RUNNING tick uses at least one step
             result = self.bt_tree.tick_exactly_once()
             if self._error is not None:
                 error, self._error = self._error, None
@@ -157,7 +156,7 @@ class BTCPPPolicy(BoundTree):
             status = _OUTCOME.get(result, "running")
             if self.after_tick is not None:
                 self.after_tick(result)
-            if self.episode_over(status, steps_before):
+            if self.episode_over(status):
                 break
         return self.finish_episode(seed, status)
 

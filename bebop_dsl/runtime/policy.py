@@ -7,13 +7,10 @@ plays one episode with the accounting of the paper (DESIGN.md §5):
 - one primitive call per tick: an action that runs its primitive returns RUNNING, and the
   next tick asks the backend whether the primitive's own end condition holds;
 - the horizon counts atomic (controller) steps, not ticks;
-- the episode ends when the tree returns Failure, or returns Success on a tick that ran no
-  primitive (its goals hold, or none of its actions has anything left to do). A tree that
-  returns Success after acting is ticked again, as a BT runs: if an action "succeeded"
-  without making its goal true (the hand slipped off the door handle), the tree retries
-  instead of the episode being scored as finished;
-- if the episode ends before the horizon, the last step's reward is extrapolated over the
-  remaining steps;
+- if the tree returns Success or Failure before the horizon, the episode ends and the last
+  step's reward is extrapolated over the remaining steps (a Success is not re-ticked: a tree
+  that placed an object wrongly would redo its grasp, reach and open until the horizon, and
+  bad candidates would cost five times the steps they do);
 - a tree that returns Failure gets -500 (training reward only);
 - every primitive call outside its affordance region costs 15·(1 − aff)·steps (training only);
 - a running primitive ends after the atomic step at which a condition that guards it holds:
@@ -272,12 +269,10 @@ class BoundTree:
 
     # --- episode start and end --------------------------------------------------------------
 
-    def episode_over(self, status: str, steps_before: int) -> bool:
+    def episode_over(self, status: str) -> bool:
         """Whether the episode ends after a tick that returned `status` ("success" |
-        "failure" | "running"); `steps_before` is the step count before that tick."""
-        if status == "failure" or self.episode.remaining <= 0:
-            return True
-        return status == "success" and self.episode.steps == steps_before
+        "failure" | "running")."""
+        return status != "running" or self.episode.remaining <= 0
 
     def start_episode(self, seed: int) -> _Episode:
         """Reset the backend and the bookkeeping for a new episode."""
@@ -339,11 +334,10 @@ class Policy(BoundTree):
         self.root.stop(Status.INVALID)  # forget statuses and running children of the last episode
         status = Status.RUNNING
         outcome = "running"
-        for _ in range(self.horizon + 1):  # every tick that does not end the episode uses a step
-            steps_before = episode.steps
+        for _ in range(self.horizon + 1):  # every RUNNING tick uses at least one step
             self.root.tick_once()
             outcome = _OUTCOME.get(self.root.status, "running")
-            if self.episode_over(outcome, steps_before):
+            if self.episode_over(outcome):
                 break
         return self.finish_episode(seed, outcome)
 
