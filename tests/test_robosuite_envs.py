@@ -150,6 +150,23 @@ def test_a_hooked_door_lever_is_grasped_within_the_step_limit_and_judged_at_its_
         backend.close()
 
 
+def test_a_reach_with_the_door_in_hand_moves_the_hand_not_the_door():
+    """Pressing the lever puts both pads on the door's geoms (seed 1338): the door counts as
+    held. A reach must not treat it as a payload to carry (that sent the hand 13 cm from the
+    target, below the lever, because the door body's origin is 14 cm from the handle)."""
+    backend = RobosuiteBackend({"name": "Door", "controller": "OSC_POSITION_YAW"},
+                               {e: {"binding": e, "tags": []} for e in ENTITIES["Door"]})
+    try:
+        backend.reset(1338)
+        backend.run_primitive("grasp", {"object": "handle", "offset": np.array([0.02, 0.0, 0.01]), "yaw": 0.8}, 20)
+        backend.run_primitive("reach", {"frame": "handle", "offset": np.array([0.03, 0.0, -0.1])}, 4)
+        assert backend.observe("holding", "door") and not backend.observe("hand_empty")
+        pull = backend.run_primitive("reach", {"frame": "handle", "offset": np.array([-0.05, 0.0, 0.0])}, 15)
+        assert np.linalg.norm(pull.target - backend.commander.eef_pos()) < 0.04
+    finally:
+        backend.close()
+
+
 def test_a_reach_is_not_skipped_because_the_object_was_just_picked_up_near_its_target():
     """The carry's 5 cm slack applies after the reach has carried the object, not before its
     first call (that skip made Stack trees re-grasp and release in a loop, never placing)."""

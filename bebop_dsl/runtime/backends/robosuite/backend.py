@@ -30,6 +30,11 @@ CARRY_THRESHOLD = 0.05
 # hooked on it, not a pinch. A grasp of one is done when the gripper closed at its pose (the
 # paper's reference code tests exactly that for every grasp).
 FIXTURE_PARTS = {"handle"}
+# Entities fixed to the world by a joint (a door and its lever). The hand can hold them, but a
+# reach does not carry them: it moves the hand to its target. (Treated as a carried payload, a
+# pull "carried" the door body's origin, 14 cm from the handle, to the handle's target, and
+# sent the hand 10 cm below the lever.)
+FIXTURES = {"door", "handle"}
 LIFT_HYSTERESIS = 0.06  # m: how far below lift height a call that was LIFTED stays LIFTED
 PUSH_DELTA_SCALE = np.array([0.25, 0.25, 0.05])  # MAPLE push delta_xyz_scale (delta input in [-1, 1])
 PUSH_PRESS_DEPTH = 0.02  # m: the push stroke runs this much below its start height
@@ -206,6 +211,11 @@ class RobosuiteBackend:
                 return entity
         return None
 
+    def _carried_entity(self) -> str | None:
+        """The held entity a reach brings to its target (None: the hand itself goes there)."""
+        held = self._held_entity()
+        return None if held in FIXTURES else held
+
     def observe(self, name: str, *args):
         if name not in self.observables:
             raise KeyError(f"unknown observable {name!r} (known: {', '.join(self.observables)})")
@@ -364,7 +374,7 @@ class RobosuiteBackend:
         target = self._reach_target(inputs["frame"], inputs["offset"])
         result.target = target
         self._last_aims["reach"] = (_call_key("reach", inputs), target)
-        held = self._held_entity()
+        held = self._carried_entity()
         # Carry vector from the object to the gripper, frozen at the start of the call so the
         # goal does not chase the object's sway in the fingers.
         carry = self.commander.eef_pos() - self.entities.pos(held) if held else np.zeros(3)
@@ -539,7 +549,7 @@ class RobosuiteBackend:
             target = self._aim_of_last_call("reach", inputs, calls)
             if target is None:
                 target = self._reach_target(inputs["frame"], inputs["offset"])
-            held = self._held_entity()
+            held = self._carried_entity()
             current = self.entities.pos(held) if held else self.commander.eef_pos()
             # The carry's 5 cm slack is for a payload the call has carried (it sways and the
             # arm sags). Before any call it would let a reach be skipped because the object
