@@ -143,7 +143,7 @@ class BTCPPPolicy(BoundTree):
     def run_episode(self, seed: int) -> EpisodeResult:
         """Play one episode from `backend.reset(seed)` until the tree ends or the horizon:
         the loop of `Policy.run_episode`, one `tick_exactly_once` per py_trees tick."""
-        episode = self.start_episode(seed)
+        self.start_episode(seed)
         self.bt_tree.halt_tree()  # forget running nodes of the last episode
         self.calls.clear()
         status = "running"

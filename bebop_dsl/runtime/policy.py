@@ -330,9 +330,8 @@ class Policy(BoundTree):
 
     def run_episode(self, seed: int) -> EpisodeResult:
         """Play one episode from `backend.reset(seed)` until the tree ends or the horizon."""
-        episode = self.start_episode(seed)
+        self.start_episode(seed)
         self.root.stop(Status.INVALID)  # forget statuses and running children of the last episode
-        status = Status.RUNNING
         outcome = "running"
         for _ in range(self.horizon + 1):  # every RUNNING tick uses at least one step
             self.root.tick_once()

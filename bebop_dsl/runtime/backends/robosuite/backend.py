@@ -13,7 +13,7 @@ import time
 import mujoco
 import numpy as np
 
-from bebop_dsl.runtime.backend import BackendConfigError, PrimitiveResult
+from bebop_dsl.runtime.backend import PrimitiveResult
 from bebop_dsl.runtime.backends.robosuite.config import BackendSettings, parse_env, parse_objects
 from bebop_dsl.runtime.backends.robosuite.controller import (
     YAW_TOLERANCE, ArmCommander, binarise_gripper, nearest_heading, wrap_angle, wrap_half_turn, yaw_error,
