@@ -689,12 +689,11 @@ def check_task(task: m.Task, source: str, domain: m.Domain) -> None:
 def check_backend_config(c: Checker, task: m.Task, domain: m.Domain) -> None:
     """Ask the backend whether it has the env settings and object bindings the task names, so
     a misspelt key or a value of the wrong kind is reported here, not when a run starts."""
-    from bebop_dsl.compiler.emit import env_json  # emit imports this module
+    from bebop_dsl.compiler.emit import env_json, objects_json  # emit imports this module
     from bebop_dsl.runtime.backend import BackendConfigError, check_config
 
-    objects = {o.name: {"binding": o.binding, "tags": list(o.tags)} for o in task.objects}
     try:
-        check_config(domain.backend or domain.name, env_json(task), objects)
+        check_config(domain.backend or domain.name, env_json(task), objects_json(task))
     except BackendConfigError as err:
         section, _, name = (err.key or "").partition(".")
         pos = task.env.pos

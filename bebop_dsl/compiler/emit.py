@@ -173,7 +173,7 @@ def emit_tree(root: TreeNode, domain: m.Domain, task: m.Task, domain_bytes: byte
         "inputs_sha256": digest,
         "sources": {"domain": sources["domain"], "task": sources["task"]},
         "env": env_json(task),
-        "objects": {o.name: {"binding": o.binding, "tags": list(o.tags)} for o in task.objects},
+        "objects": objects_json(task),
         "affordances": affordances_json(task, objects),
         "root": root_json,
         "parameters": parameters,
@@ -186,6 +186,10 @@ def post_json(fact) -> dict:
     values = {a.name: (v, a.type.kind) for a, v in zip(cond.args, fact.values)}
     params = {p.name: p.default for p in cond.params}
     return ExprEmitter(values, params)(cond.check)
+
+
+def objects_json(task: m.Task) -> dict:
+    return {o.name: {"binding": o.binding, "tags": list(o.tags)} for o in task.objects}
 
 
 def env_json(task: m.Task) -> dict:

@@ -59,21 +59,18 @@ class Backend(Protocol):
     def close(self) -> None: ...
 
 
-def check_config(name: str, env: dict, objects: dict) -> bool:
+def check_config(name: str, env: dict, objects: dict) -> None:
     """Validate a tree's env and objects blocks for the backend `name` without starting it
-    (what `bebop compile` and `bebop check` do). Raises BackendConfigError; returns False when
-    `name` is not a backend this package knows (the runtime reports that when it binds)."""
+    (what `bebop compile` and `bebop check` do). Raises BackendConfigError. A backend this
+    package does not know is left alone (the runtime reports it when it binds the tree)."""
     if name == "robosuite":
         from bebop_dsl.runtime.backends.robosuite.config import check_config as check_robosuite
 
         check_robosuite(env, objects)
-        return True
-    if name == "toy":
+    elif name == "toy":
         from bebop_dsl.runtime.backends.toy import ToyBackend
 
         ToyBackend(env, objects)  # pure numpy: constructing it is the check
-        return True
-    return False
 
 
 def make_backend(name: str, env: dict, objects: dict, render: bool = False) -> Backend:

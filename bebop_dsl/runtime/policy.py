@@ -139,7 +139,7 @@ class ActionNode(py_trees.behaviour.Behaviour):
 
 
 _STATUS = {"success": Status.SUCCESS, "failure": Status.FAILURE, "running": Status.RUNNING}
-_OUTCOME = {Status.SUCCESS: "success", Status.FAILURE: "failure"}
+_OUTCOME = {status: name for name, status in _STATUS.items() if name != "running"}
 
 
 _COMPOSITES = {

@@ -34,7 +34,7 @@ FIXTURE_PARTS = {"handle"}
 # reach does not carry them: it moves the hand to its target. (Treated as a carried payload, a
 # pull "carried" the door body's origin, 14 cm from the handle, to the handle's target, and
 # sent the hand 10 cm below the lever.)
-FIXTURES = {"door", "handle"}
+FIXTURES = FIXTURE_PARTS | {"door"}
 LIFT_HYSTERESIS = 0.06  # m: how far below lift height a call that was LIFTED stays LIFTED
 PUSH_DELTA_SCALE = np.array([0.25, 0.25, 0.05])  # MAPLE push delta_xyz_scale (delta input in [-1, 1])
 PUSH_PRESS_DEPTH = 0.02  # m: the push stroke runs this much below its start height
@@ -99,11 +99,11 @@ def approach_stage(current, goal, lift_height, yaw_ok, was_lifted=False, descend
 class Approach:
     """approach_stage with the one bit of memory a call keeps (whether it has been LIFTED)."""
 
-    def __init__(self, goal, lift_height, direct=False, descent_hysteresis=None):
+    def __init__(self, goal, lift_height, direct=False, descent_hysteresis=REACH_THRESHOLD):
         self.goal, self.lift_height, self.was_lifted = np.asarray(goal, float), lift_height, False
         self.direct = direct
-        # With a hysteresis, a call that has started descending keeps descending (correcting
-        # xy on the way) while it stays this close in xy, instead of climbing back to lift
+        # A call that has started descending keeps descending (correcting xy on the way) while
+        # it stays this close in xy; wider than REACH_THRESHOLD, it does not climb back to lift
         # height when the arm overshoots the hover point.
         self.descent_hysteresis = descent_hysteresis
         self.descending = False
@@ -112,7 +112,7 @@ class Approach:
         if self.direct:  # MAPLE's reach_osc: the goal every step
             near = np.linalg.norm(self.goal - np.asarray(current, float)) < REACH_THRESHOLD
             return ("REACHED" if near and yaw_ok else "DIRECT"), self.goal
-        band = self.descent_hysteresis if self.descending and self.descent_hysteresis else REACH_THRESHOLD
+        band = self.descent_hysteresis if self.descending else REACH_THRESHOLD
         stage, waypoint = approach_stage(current, self.goal, self.lift_height, yaw_ok, self.was_lifted, band)
         self.was_lifted |= stage == "LIFTED"
         self.descending = stage == "HOVERING"
