@@ -8,6 +8,7 @@ never reaches the simulator.
 from __future__ import annotations
 
 import json
+import re
 from functools import lru_cache
 from pathlib import Path
 
@@ -55,6 +56,20 @@ def validate_tree(doc, path: str = "<tree>") -> dict:
             raise BebopError([Diagnostic(path, None, None,
                                          f"invalid tree: parameter {p['name']} names unknown node {p['node']}")])
     return doc
+
+
+def key_position(text: str, dotted: str) -> tuple[int, int] | None:
+    """(line, col) of the member a dotted key names ("env.lift_height": the "lift_height" key
+    inside the top-level "env" object) in a tree.json text, None when it is not there. A plain
+    text scan (the first match after the enclosing key), enough for the compiler's layout."""
+    at = 0
+    for part in dotted.split("."):
+        found = re.compile(r'"%s"\s*:' % re.escape(part)).search(text, at)
+        if found is None:
+            return None
+        at = found.start()
+    line = text.count("\n", 0, at) + 1
+    return line, at - (text.rfind("\n", 0, at) + 1) + 1
 
 
 def load_tree(path) -> dict:

@@ -131,3 +131,16 @@ def test_the_backend_checks_env_settings_and_bindings_at_compile_time(tmp_path, 
         assert result.exit_code == 2
         assert f"{bad.as_posix()}:{line}:" in result.output and f"error: {message}" in result.output
         assert "Traceback" not in result.output
+
+
+def test_a_tree_file_the_backend_refuses_is_reported_at_the_key(tmp_path):
+    """A hand-edited tree.json with a setting the backend lacks: file:line:col at that key,
+    exit 2, before any simulator starts."""
+    tree = json.loads(run("compile", DOMAIN, "tasks/lift.goal").output)
+    tree["env"]["lift_heigth"] = 0.9
+    bad = tmp_path / "tree.json"
+    bad.write_text(json.dumps(tree, indent=2))
+    line = next(i for i, l in enumerate(bad.read_text().splitlines(), 1) if '"lift_heigth"' in l)
+    result = run("run", str(bad))
+    assert result.exit_code == 2 and "Traceback" not in result.output
+    assert f"{bad.as_posix()}:{line}:5: error: env.lift_heigth: unknown robosuite env setting" in result.output
