@@ -144,3 +144,17 @@ def test_a_tree_file_the_backend_refuses_is_reported_at_the_key(tmp_path):
     result = run("run", str(bad))
     assert result.exit_code == 2 and "Traceback" not in result.output
     assert f"{bad.as_posix()}:{line}:5: error: env.lift_heigth: unknown robosuite env setting" in result.output
+
+
+def test_tuning_a_tree_the_backend_refuses_leaves_no_run_folder(tmp_path):
+    """`bebop tune` on such a tree reports it the same way and creates nothing: a half-made
+    run folder (config, tree, journal header) would look like a run to resume."""
+    tree = json.loads(run("compile", DOMAIN, "tasks/lift.goal").output)
+    tree["env"]["lift_heigth"] = 0.9
+    bad = tmp_path / "tree.json"
+    bad.write_text(json.dumps(tree, indent=2))
+    out = tmp_path / "run"
+    result = run("tune", str(bad), "--out", str(out), "--budget-evals", "1")
+    assert result.exit_code == 2 and "Traceback" not in result.output
+    assert "error: env.lift_heigth: unknown robosuite env setting" in result.output
+    assert not out.exists()
