@@ -1,10 +1,14 @@
 """Every environment the backend offers resets and runs primitives on the real simulator."""
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from bebop_dsl.runtime.backends.robosuite import RobosuiteBackend
+from bebop_dsl.runtime.policy import Policy
 
 pytestmark = pytest.mark.sim
 
@@ -151,20 +155,35 @@ def test_a_hooked_door_lever_is_grasped_within_the_step_limit_and_judged_at_its_
 
 
 def test_a_reach_with_the_door_in_hand_moves_the_hand_not_the_door():
-    """Pressing the lever puts both pads on the door's geoms (seed 1338): the door counts as
-    held. A reach must not treat it as a payload to carry (that sent the hand 13 cm from the
+    """Pressing the lever can put both pads on the door's geoms (seed 1339): the door counts
+    as held. A reach must not treat it as a payload to carry (that sent the hand 13 cm from the
     target, below the lever, because the door body's origin is 14 cm from the handle)."""
     backend = RobosuiteBackend({"name": "Door", "controller": "OSC_POSITION_YAW"},
                                {e: {"binding": e, "tags": []} for e in ENTITIES["Door"]})
     try:
-        backend.reset(1338)
+        backend.reset(1339)
         backend.run_primitive("grasp", {"object": "handle", "offset": np.array([0.02, 0.0, 0.01]), "yaw": 0.8}, 20)
         backend.run_primitive("reach", {"frame": "handle", "offset": np.array([0.03, 0.0, -0.1])}, 4)
         assert backend.observe("holding", "door") and not backend.observe("hand_empty")
-        pull = backend.run_primitive("reach", {"frame": "handle", "offset": np.array([-0.05, 0.0, 0.0])}, 15)
-        assert np.linalg.norm(pull.target - backend.commander.eef_pos()) < 0.04
+        pull = {"frame": "handle", "offset": np.array([-0.05, 0.0, 0.0])}
+        assert backend.run_primitive("reach", pull, 15).completed
+        assert backend.primitive_done("reach", pull, 1)  # the hand is at the aim, within 2 cm
     finally:
         backend.close()
+
+
+def test_a_pull_framed_on_the_lever_follows_the_door_along_its_arc():
+    """A reach framed on a fixture re-aims at it every step. With the aim fixed when the pull
+    started, the hand slid off the lever on validation seed 1340 (Door's defaults) and the
+    tree ended "successful" with the door at 0.1 rad; following the lever, it opens."""
+    tree = json.loads((Path(__file__).parent / "golden" / "door.json").read_text())
+    policy = Policy(tree)
+    try:
+        result = policy.run_episode(1340)
+        assert result.status == "success" and result.success
+        assert policy.backend.observe("angle", "door") >= 0.3
+    finally:
+        policy.close()
 
 
 def test_a_reach_is_not_skipped_because_the_object_was_just_picked_up_near_its_target():

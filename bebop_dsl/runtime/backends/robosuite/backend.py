@@ -385,7 +385,15 @@ class RobosuiteBackend:
         # lift_height (NutAssembly's peg top is exactly there).
         lift = self.settings.carry_height if held else self.settings.lift_height
         approach = Approach(target, lift, direct=self.settings.defaults.direct_reach)
+        # A reach framed on a fixture (the door's lever) re-aims at the frame every step: the
+        # frame moves because the hand moves it (a lever pressed down, a door pulled along its
+        # arc), and an aim fixed when the call starts lies off that path, so the hand slid off
+        # the lever and "arrived" with the door shut. Anything else keeps MAPLE's fixed aim.
+        follow = inputs["frame"] != "none" and self._entity(inputs["frame"]) in FIXTURES
         while result.steps < limit:
+            if follow:
+                target = approach.goal = self._reach_target(inputs["frame"], inputs["offset"])
+                self._last_aims["reach"] = (_call_key("reach", inputs), target)
             current = self.entities.pos(held) if held else self.commander.eef_pos()
             _, waypoint = approach(current)
             self._step(result, waypoint + carry, yaw, gripper)
@@ -544,8 +552,8 @@ class RobosuiteBackend:
                 return True
             return self.commander.gripper_command_state() < 0.0 and self._held_entity() is None
         if name == "reach":
-            # After a call, judge arrival at the goal that call aimed at: a frame the reach
-            # itself moves (turning a door handle) must not move the goalpost.
+            # After a call, judge arrival at the goal that call aimed at last: a frame the
+            # reach itself moves (turning a door handle) must not move the goalpost afterwards.
             target = self._aim_of_last_call("reach", inputs, calls)
             if target is None:
                 target = self._reach_target(inputs["frame"], inputs["offset"])
