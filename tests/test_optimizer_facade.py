@@ -101,6 +101,17 @@ def test_the_initial_design_starts_at_the_defaults_and_is_otherwise_unchanged():
         assert a[1:] == b[1:]  # only point 0 is replaced: point k draws from its own RNG
 
 
+def test_the_first_design_point_is_the_given_values_bit_for_bit():
+    """Not their round trip through unit coordinates (0.02 in -0.05..0.05 comes back as
+    0.020000000000000004): `bebop run` with the defaults must replay design point 0 exactly,
+    and in a chaotic episode that last digit changed the outcome (Door, seed 1353)."""
+    space = SearchSpace([Real("x", -0.05, 0.05, default=0.02), Real("y", -0.1, 0.1, default=0.03)])
+    assert space.from_unit(space.to_unit(space.defaults())) != space.defaults()  # the trap is real
+    for search in ("bo", "random"):
+        assert Optimizer(space, seed=1, search=search).suggest() == {"x": 0.02, "y": 0.03}
+    assert Optimizer(space, seed=1, priors={"x": -0.01}).suggest() == {"x": -0.01, "y": 0.03}
+
+
 def test_a_state_saved_before_design_start_existed_restores_a_uniform_design():
     state = Optimizer(SPACE, seed=4, design_start="random").state_dict()
     del state["design_start"]

@@ -42,12 +42,26 @@ class RandomDesign:
         self.prior = prior
         self.start = start
 
+    def params(self, k: int, rng: np.random.Generator) -> dict:
+        """Design point number ``k`` (0-based) as a parameter dict. The starting point is the
+        given values exactly: through unit coordinates and back, 0.02 comes out as
+        0.020000000000000004, and that alone changed a chaotic Door episode's outcome."""
+        start = self._start(k)
+        return dict(start) if start is not None else self.space.from_unit(self.point(k, rng))
+
     def point(self, k: int, rng: np.random.Generator) -> np.ndarray:
         """Unit coordinates of design point number ``k`` (0-based)."""
+        start = self._start(k)
+        if start is not None:
+            return self.space.to_unit(start)
         if self.prior is None:
-            if k == 0 and self.start == "defaults":
-                return self.space.to_unit(self.space.defaults())
             return self.space.sample_unit(rng, 1)[0]
-        if k == 0:
-            return self.space.to_unit({**self.space.defaults(), **self.prior.means})
         return self.prior.sample_unit(rng, 1)[0]
+
+    def _start(self, k: int) -> dict | None:
+        """The design's fixed first point (defaults, or the prior means over them), if ``k`` is it."""
+        if k != 0:
+            return None
+        if self.prior is not None:
+            return {**self.space.defaults(), **self.prior.means}
+        return self.space.defaults() if self.start == "defaults" else None

@@ -144,11 +144,11 @@ class Optimizer:
         lie = self._lie_value()
         self._pending = [(self.space.to_unit(p), lie) for p in pending]
         try:
-            x = self._propose(k, rng)
+            params = self._propose(k, rng)
         finally:
             self._pending = []
         self._n_suggested += 1
-        return self.space.from_unit(x)
+        return params
 
     def observe(self, params: Mapping[str, Any], value: float) -> None:
         """Record that ``params`` (a complete dict of the space) earned reward ``value``."""
@@ -191,14 +191,14 @@ class Optimizer:
         return [(dict(p), v) for p, v in zip(self._params, self._y)]
 
     # -- the proposal ----------------------------------------------------------------------------
-    def _propose(self, k: int, rng: np.random.Generator) -> np.ndarray:
+    def _propose(self, k: int, rng: np.random.Generator) -> dict:
         if self.search == "random":
-            return self._random.point(k, rng)
+            return self._random.params(k, rng)
         n = self.n_observed
         # Phase by suggestions (a batch of initial points can be out before any result is back),
         # but no more design once enough data exist, and never fit a model on fewer than 2 points.
         if (k < self.n_initial and n < self.n_initial) or n < 2:
-            return self._design.point(k, rng)
+            return self._design.params(k, rng)
 
         X = np.array(self._X + [x for x, _ in self._pending])
         y = np.array(self._y + [v for _, v in self._pending])
@@ -218,8 +218,8 @@ class Optimizer:
         seen = {x.tobytes() for x in X}
         for x in candidates:
             if self.space.to_unit(self.space.from_unit(x)).tobytes() not in seen:
-                return x
-        return self.space.sample_unit(rng, 1)[0]
+                return self.space.from_unit(x)
+        return self.space.from_unit(self.space.sample_unit(rng, 1)[0])
 
     # -- persistence -----------------------------------------------------------------------------
     def state_dict(self) -> dict:
