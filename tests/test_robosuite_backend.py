@@ -227,7 +227,7 @@ def test_episode_is_a_pure_function_of_seed_and_calls(lift):
 
 def test_episode_is_identical_in_a_new_process(lift):
     here = _episode_digest(lift, 21)
-    script = textwrap.dedent(f"""
+    script = textwrap.dedent("""
         import numpy as np
         from bebop_dsl.runtime.backends.robosuite import RobosuiteBackend
         from tests.test_robosuite_backend import _episode_digest, LIFT_ENV, LIFT_OBJECTS
