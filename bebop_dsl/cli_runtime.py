@@ -9,7 +9,7 @@ from pathlib import Path
 import click
 
 from bebop_dsl.errors import BebopError, Diagnostic
-from bebop_dsl.runtime.backend import BackendConfigError, check_config
+from bebop_dsl.runtime.backend import BackendConfigError
 
 
 def _tree_error(tree_path: str, exc: BackendConfigError) -> BebopError:
@@ -262,8 +262,6 @@ def tune_command(tree_path, out_dir, resume_dir, config_file, budget_steps, budg
     tree = _load_tree(tree_path)
     out_dir = out_dir or f"runs/{tree.get('task', 'tree')}-{config.seed}"
     try:
-        # Before the run folder exists: a refused tree leaves nothing behind.
-        check_config(tree["backend"], tree["env"], tree["objects"])
         tuner = Tuner(tree, out_dir, config, progress=_progress(quiet or as_json))
     except BackendConfigError as exc:
         raise _tree_error(tree_path, exc) from None

@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from bebop_dsl.errors import BebopError, Diagnostic
+from bebop_dsl.runtime.backend import check_config
 from bebop_dsl.runtime.config import TuneConfig, save_config
 from bebop_dsl.runtime.evaluation import EvaluationStrategy, evaluate_training, score
 from bebop_dsl.runtime.journal import Journal
@@ -122,6 +123,8 @@ class Tuner:
         self.space = SearchSpace.from_tree(tree)
         if not self.space.names:
             raise BebopError([Diagnostic(str(self.out), None, None, "the tree has no learnable parameters: nothing to tune")])
+        # Before run() makes the folder: a tree the backend refuses leaves nothing behind.
+        check_config(tree["backend"], tree["env"], tree["objects"])
         self.journal = Journal(self.out / "journal.jsonl")
         self._lock_file = None  # held while run() owns the folder (_lock)
         self.stage_trees = cascade(tree) if config.cascaded else [tree]

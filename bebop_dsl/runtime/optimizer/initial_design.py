@@ -47,16 +47,16 @@ class RandomDesign:
         given values exactly: through unit coordinates and back, 0.02 comes out as
         0.020000000000000004, and that alone changed a chaotic Door episode's outcome."""
         start = self._start(k)
-        return dict(start) if start is not None else self.space.from_unit(self.point(k, rng))
+        return dict(start) if start is not None else self.space.from_unit(self._sample(rng))
 
     def point(self, k: int, rng: np.random.Generator) -> np.ndarray:
         """Unit coordinates of design point number ``k`` (0-based)."""
         start = self._start(k)
-        if start is not None:
-            return self.space.to_unit(start)
-        if self.prior is None:
-            return self.space.sample_unit(rng, 1)[0]
-        return self.prior.sample_unit(rng, 1)[0]
+        return self.space.to_unit(start) if start is not None else self._sample(rng)
+
+    def _sample(self, rng: np.random.Generator) -> np.ndarray:
+        source = self.space if self.prior is None else self.prior
+        return source.sample_unit(rng, 1)[0]
 
     def _start(self, k: int) -> dict | None:
         """The design's fixed first point (defaults, or the prior means over them), if ``k`` is it."""

@@ -373,7 +373,8 @@ class RobosuiteBackend:
         """Lift, move over, descend. A held object (not the gripper) is brought to the target."""
         target = self._reach_target(inputs["frame"], inputs["offset"])
         result.target = target
-        self._last_aims["reach"] = (_call_key("reach", inputs), target)
+        aim_key = _call_key("reach", inputs)
+        self._last_aims["reach"] = (aim_key, target)
         held = self._carried_entity()
         # Carry vector from the object to the gripper, frozen at the start of the call so the
         # goal does not chase the object's sway in the fingers.
@@ -393,7 +394,7 @@ class RobosuiteBackend:
         while result.steps < limit:
             if follow:
                 target = approach.goal = self._reach_target(inputs["frame"], inputs["offset"])
-                self._last_aims["reach"] = (_call_key("reach", inputs), target)
+                self._last_aims["reach"] = (aim_key, target)
             current = self.entities.pos(held) if held else self.commander.eef_pos()
             _, waypoint = approach(current)
             self._step(result, waypoint + carry, yaw, gripper)
