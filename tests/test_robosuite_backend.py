@@ -162,15 +162,36 @@ def test_push_to_moves_the_cube_toward_the_goal(lift):
     lift.reset(6)
     goal = np.array([0.0, 0.12, 0.0])
     before = np.linalg.norm(lift.observe("pos", "cube")[:2] - goal[:2])
-    result = lift.run_primitive("push_to", {"object": "cube", "goal": goal, "distance": 0.15}, 150)
+    result = lift.run_primitive("push_to", {"object": "cube", "goal": goal, "via": goal, "distance": 0.15}, 150)
     assert result.fault is None and result.steps <= STEP_LIMITS["push_to"]
     after = np.linalg.norm(lift.observe("pos", "cube")[:2] - goal[:2])
     assert after < before - 0.03
     # it started behind the cube, on the side away from the goal
     assert result.target[1] < lift.observe("pos", "cube")[1]
     # done only once the cube is there (origin + goal: the Lift origin is the table centre)
-    inputs = {"object": "cube", "goal": goal, "distance": 0.15}
+    inputs = {"object": "cube", "goal": goal, "via": goal, "distance": 0.15}
     assert lift.primitive_done("push_to", inputs, 1) == (after < 0.05)
+
+
+def test_push_to_goes_by_way_of_its_via_point_then_on_to_the_goal(lift):
+    """An L-shaped path: the via point is 15 cm in +y of the cube, the goal 10 cm on in -x.
+    The first stroke heads for the via point (straight to the goal it would go diagonally);
+    once the cube is about as close to the goal as the via point is, the next stroke starts
+    on the +x side of the cube and pushes it in -x toward the goal."""
+    lift.reset(6)
+    start = lift.observe("pos", "cube")
+    via = np.array([start[0], start[1] + 0.15, 0.0])
+    goal = via + np.array([-0.1, 0.0, 0.0])
+    inputs = {"object": "cube", "goal": goal, "via": via, "distance": 0.15}
+    first = lift.run_primitive("push_to", inputs, 150)
+    assert first.fault is None and first.target[1] < start[1]  # behind the cube in -y
+    moved = lift.observe("pos", "cube") - start
+    assert moved[1] > 0.08 and abs(moved[0]) < 0.03
+    assert not lift.primitive_done("push_to", inputs, 1)
+    here = lift.observe("pos", "cube")
+    second = lift.run_primitive("push_to", inputs, 150)
+    assert second.fault is None and second.target[0] > here[0] + 0.05  # behind it in +x
+    assert lift.observe("pos", "cube")[0] < here[0] - 0.03
 
 
 def test_push_to_strokes_through_to_the_goal_not_just_by_distance(lift):
@@ -179,7 +200,7 @@ def test_push_to_strokes_through_to_the_goal_not_just_by_distance(lift):
     lift.reset(6)
     goal = np.array([0.0, 0.12, 0.0])
     start = lift.observe("pos", "cube")
-    lift.run_primitive("push_to", {"object": "cube", "goal": goal, "distance": 0.1}, 150)
+    lift.run_primitive("push_to", {"object": "cube", "goal": goal, "via": goal, "distance": 0.1}, 150)
     moved = np.linalg.norm(lift.observe("pos", "cube")[:2] - start[:2])
     assert moved > 0.08
 

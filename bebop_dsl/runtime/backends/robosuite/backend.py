@@ -41,6 +41,9 @@ PUSH_PRESS_DEPTH = 0.02  # m: the push stroke runs this much below its start hei
 # m: a push's descent to its start beside the object keeps going while within this of it in xy
 # (the arm overshoots after a long crossing; climbing back cost Cleanup's push its 20 steps).
 PUSH_DESCENT_HYSTERESIS = 0.05
+# m: push_to heads for its via point while the object is this much further from the goal than
+# the via point is (a stroke overshoots its aim by a few cm, which must not count as short)
+VIA_MARGIN = 0.05
 ATOMIC_MAX_MOVE = 0.05  # m per atomic step (the OSC output_max)
 ATOMIC_MAX_TURN = 0.5  # rad per atomic step
 # Measured on robosuite 1.5.2 at 10 Hz with MaplePandaGripper (0.5 per step, world.py;
@@ -131,7 +134,7 @@ class RobosuiteBackend:
         "reach": ("frame", "offset"),
         "grasp": ("object", "offset", "yaw"),
         "push": ("object", "offset", "yaw", "delta"),
-        "push_to": ("object", "goal", "distance"),
+        "push_to": ("object", "goal", "via", "distance"),
         "open": (),
         "atomic": ("object", "offset", "yaw", "gripper"),
     }
@@ -483,21 +486,35 @@ class RobosuiteBackend:
         """Where push_to sends its object: origin + goal."""
         return self.settings.origin + np.asarray(inputs["goal"], float)
 
+    def _push_to_aim(self, inputs, obj_pos) -> np.ndarray:
+        """Where this push_to stroke sends its object: to origin + via while the object is
+        further from the goal than the via point is (by VIA_MARGIN), else to the goal.
+
+        A straight push from where the object starts can run into an obstacle (Cleanup's bin
+        corner lies on the line from half of the spawn area to the target); a two-leg path
+        around it needs no memory this way, so a re-push after a stroke that fell short picks
+        the right leg by itself. via = goal is the plain straight push."""
+        goal = self._push_to_goal(inputs)
+        via = self.settings.origin + np.asarray(inputs["via"], float)
+        far = np.linalg.norm(obj_pos[:2] - goal[:2]) > np.linalg.norm(via[:2] - goal[:2]) + VIA_MARGIN
+        return via if far else goal
+
     def _run_push_to(self, inputs, limit, result):
-        """Push `object` to origin + goal: start distance/2 behind it, stroke through to the goal."""
+        """Push `object` toward origin + goal (by way of origin + via): start distance/2 behind
+        it, stroke through to the aim."""
         lo, hi = self.settings.push_bounds
         obj_pos = self._pos(inputs["object"])
-        goal = self._push_to_goal(inputs)
+        aim = self._push_to_aim(inputs, obj_pos)
         distance = max(0.0, float(inputs["distance"]))
-        to_goal = goal[:2] - obj_pos[:2]
-        gap = float(np.linalg.norm(to_goal))
+        to_aim = aim[:2] - obj_pos[:2]
+        gap = float(np.linalg.norm(to_aim))
         if gap < 1e-6 or distance == 0.0:
             result.target = obj_pos
             result.completed = True
             return
-        direction = np.append(to_goal / gap, 0.0)
+        direction = np.append(to_aim / gap, 0.0)
         start = np.clip(obj_pos - direction * distance / 2, lo, hi)
-        end = np.clip(np.append(goal[:2], start[2]), lo, hi)
+        end = np.clip(np.append(aim[:2], start[2]), lo, hi)
         result.target = start
         # Keep the heading the gripper has: turning the wrist costs steps, and a closed
         # gripper pushes a box with either face.
