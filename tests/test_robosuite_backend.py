@@ -161,15 +161,15 @@ def test_push_moves_the_cube_along_delta(lift):
 def test_push_to_moves_the_cube_toward_the_goal(lift):
     lift.reset(6)
     goal = np.array([0.0, 0.12, 0.0])
+    inputs = {"object": "cube", "goal": goal, "via": goal, "distance": 0.15}  # via = goal: straight
     before = np.linalg.norm(lift.observe("pos", "cube")[:2] - goal[:2])
-    result = lift.run_primitive("push_to", {"object": "cube", "goal": goal, "via": goal, "distance": 0.15}, 150)
+    result = lift.run_primitive("push_to", inputs, 150)
     assert result.fault is None and result.steps <= STEP_LIMITS["push_to"]
     after = np.linalg.norm(lift.observe("pos", "cube")[:2] - goal[:2])
     assert after < before - 0.03
     # it started behind the cube, on the side away from the goal
     assert result.target[1] < lift.observe("pos", "cube")[1]
     # done only once the cube is there (origin + goal: the Lift origin is the table centre)
-    inputs = {"object": "cube", "goal": goal, "via": goal, "distance": 0.15}
     assert lift.primitive_done("push_to", inputs, 1) == (after < 0.05)
 
 

@@ -482,9 +482,13 @@ class RobosuiteBackend:
         result.target = start
         self._push_stroke(result, limit, start, end, goal_yaw)
 
+    def _from_origin(self, offset) -> np.ndarray:
+        """A point given relative to the task origin (push_to's goal and via, atomic's offset)."""
+        return self.settings.origin + np.asarray(offset, float)
+
     def _push_to_goal(self, inputs) -> np.ndarray:
         """Where push_to sends its object: origin + goal."""
-        return self.settings.origin + np.asarray(inputs["goal"], float)
+        return self._from_origin(inputs["goal"])
 
     def _push_to_aim(self, inputs, obj_pos) -> np.ndarray:
         """Where this push_to stroke sends its object: to origin + via while the object is
@@ -495,7 +499,7 @@ class RobosuiteBackend:
         around it needs no memory this way, so a re-push after a stroke that fell short picks
         the right leg by itself. via = goal is the plain straight push."""
         goal = self._push_to_goal(inputs)
-        via = self.settings.origin + np.asarray(inputs["via"], float)
+        via = self._from_origin(inputs["via"])
         far = np.linalg.norm(obj_pos[:2] - goal[:2]) > np.linalg.norm(via[:2] - goal[:2]) + VIA_MARGIN
         return via if far else goal
 
@@ -530,7 +534,7 @@ class RobosuiteBackend:
 
     def _atomic_goal(self, inputs):
         lo, hi = self.settings.bounds
-        target = np.clip(self.settings.origin + np.asarray(inputs["offset"], float), lo, hi)
+        target = np.clip(self._from_origin(inputs["offset"]), lo, hi)
         thing = self._pos(inputs["object"])
         return target, thing, float(inputs["yaw"])
 
