@@ -14,14 +14,18 @@ from bebop_dsl.runtime.backend import BackendConfigError
 
 def _tree_error(tree_path: str, exc: BackendConfigError) -> BebopError:
     """A tree the backend cannot run: a user error about that tree file, at the offending
-    key's line when the file has it."""
-    from bebop_dsl.treefile import key_position
+    node's or key's line when the file has it."""
+    from bebop_dsl.treefile import key_position, node_position
 
-    key = exc.key or "env"
-    message = str(exc) if str(exc).startswith(key) else f"{key}: {exc}"
     path = Path(tree_path)
     text = path.read_text(encoding="utf-8", errors="replace") if path.is_file() else None
-    where = key_position(text, key) if text is not None else None
+    if exc.node:  # the message names the node itself
+        message = str(exc)
+        where = node_position(text, exc.node) if text is not None else None
+    else:
+        key = exc.key or "env"
+        message = str(exc) if str(exc).startswith(key) else f"{key}: {exc}"
+        where = key_position(text, key) if text is not None else None
     line, col = where if where else (None, None)
     return BebopError([Diagnostic(tree_path, line, col, message)], {tree_path: text} if text else None)
 

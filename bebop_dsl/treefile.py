@@ -68,8 +68,17 @@ def key_position(text: str, dotted: str) -> tuple[int, int] | None:
         if found is None:
             return None
         at = found.start()
-    line = text.count("\n", 0, at) + 1
-    return line, at - (text.rfind("\n", 0, at) + 1) + 1
+    return _line_col(text, at)
+
+
+def node_position(text: str, node_id: str) -> tuple[int, int] | None:
+    """(line, col) of the `"id": "<node_id>"` member of a tree node in a tree.json text."""
+    found = re.compile(r'"id"\s*:\s*%s' % re.escape(json.dumps(node_id))).search(text)
+    return _line_col(text, found.start()) if found else None
+
+
+def _line_col(text: str, at: int) -> tuple[int, int]:
+    return text.count("\n", 0, at) + 1, at - (text.rfind("\n", 0, at) + 1) + 1
 
 
 def load_tree(path) -> dict:

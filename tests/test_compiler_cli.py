@@ -158,3 +158,23 @@ def test_tuning_a_tree_the_backend_refuses_leaves_no_run_folder(tmp_path):
     assert result.exit_code == 2 and "Traceback" not in result.output
     assert "error: env.lift_heigth: unknown robosuite env setting" in result.output
     assert not out.exists()
+
+
+def test_an_outdated_tree_is_reported_at_its_node_and_tuning_it_leaves_no_run_folder(tmp_path):
+    """A tree compiled before push_to took a via point: `bebop run` and `bebop tune` point at
+    the node whose inputs no longer fit (file:line:col, exit 2), and tune creates nothing."""
+    from bebop_dsl.runtime.policy import _nodes
+
+    tree = json.loads(run("compile", DOMAIN, "tasks/cleanup.goal").output)
+    (push,) = [n for n in _nodes(tree["root"]) if n.get("primitive") == "push_to"]
+    del push["inputs"]["via"]
+    bad = tmp_path / "tree.json"
+    bad.write_text(json.dumps(tree, indent=2))
+    line = next(i for i, l in enumerate(bad.read_text().splitlines(), 1) if f'"id": "{push["id"]}"' in l)
+    out = tmp_path / "run"
+    for args in (("run", str(bad)), ("tune", str(bad), "--out", str(out), "--budget-evals", "1")):
+        result = run(*args)
+        assert result.exit_code == 2 and "Traceback" not in result.output
+        assert f"{bad.as_posix()}:{line}:" in result.output
+        assert f"error: node {push['id']} (push jello) gives push_to the inputs ['distance', 'goal', 'object']" in result.output
+    assert not out.exists()

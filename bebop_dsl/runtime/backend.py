@@ -15,13 +15,14 @@ import numpy as np
 class BackendConfigError(ValueError):
     """The tree's env/objects section asks for something this backend does not have.
 
-    `key` names the offending setting (e.g. "env.name", "env.lift_heigth", "objects.cube")
-    so the caller can point at it.
+    `key` names the offending setting (e.g. "env.name", "env.lift_heigth", "objects.cube"),
+    or `node` the id of the offending tree node, so the caller can point at it.
     """
 
-    def __init__(self, message: str, key: str | None = None):
+    def __init__(self, message: str, key: str | None = None, node: str | None = None):
         super().__init__(message)
         self.key = key
+        self.node = node
 
 
 @dataclass
@@ -73,19 +74,29 @@ def check_config(name: str, env: dict, objects: dict) -> None:
         ToyBackend(env, objects)  # pure numpy: constructing it is the check
 
 
-def make_backend(name: str, env: dict, objects: dict, render: bool = False) -> Backend:
-    """Create the backend a tree names. Imports lazily: robosuite is slow to import.
-
-    `render=True` asks for offscreen rendering (videos); backends that cannot render refuse it.
-    """
+def backend_class(name: str) -> type:
+    """The class of the backend a tree names, imported lazily (robosuite is slow to import).
+    Its `name`, `observables` and `primitives` are class attributes: enough to check a tree
+    without starting the backend."""
     if name == "robosuite":
         from bebop_dsl.runtime.backends.robosuite import RobosuiteBackend
 
-        return RobosuiteBackend(env, objects, render=render)
-    if render:
-        raise BackendConfigError(f"the {name} backend cannot render videos", "backend")
+        return RobosuiteBackend
     if name == "toy":
         from bebop_dsl.runtime.backends.toy import ToyBackend
 
-        return ToyBackend(env, objects)
+        return ToyBackend
     raise BackendConfigError(f"unknown backend {name!r} (known: robosuite, toy)", "backend")
+
+
+def make_backend(name: str, env: dict, objects: dict, render: bool = False) -> Backend:
+    """Create the backend a tree names.
+
+    `render=True` asks for offscreen rendering (videos); backends that cannot render refuse it.
+    """
+    cls = backend_class(name)
+    if not render:
+        return cls(env, objects)
+    if name != "robosuite":
+        raise BackendConfigError(f"the {name} backend cannot render videos", "backend")
+    return cls(env, objects, render=True)

@@ -28,7 +28,7 @@ import numpy as np
 import py_trees
 from py_trees.common import Status
 
-from bebop_dsl.runtime.backend import Backend, BackendConfigError, PrimitiveResult, make_backend
+from bebop_dsl.runtime.backend import Backend, BackendConfigError, PrimitiveResult, backend_class, check_config, make_backend
 from bebop_dsl.runtime.expr import Evaluator, observables_used
 from bebop_dsl.runtime.params import ParameterValues
 
@@ -170,30 +170,44 @@ def guards(node: dict, above: tuple = ()) -> dict[str, list[dict]]:
     return found
 
 
-def mismatches(tree: dict, backend: Backend) -> list[str]:
-    """What the tree asks of the backend that it does not have (empty when they fit).
-
-    Checked when a tree is bound, so a hand-edited or foreign tree.json fails with a clear
-    message instead of deep inside an episode."""
+def mismatches(tree: dict, backend) -> list[tuple[str | None, str]]:
+    """What the tree asks of the backend that it does not have, as (node id or None, message)
+    pairs (empty when they fit). `backend` is an instance or a backend class: only its `name`,
+    `observables` and `primitives` are read."""
     problems = []
     for node in _nodes(tree["root"]):
         where = f"node {node['id']} ({node.get('label', node['name'])})"
         expressions = [node.get("check")] + list(node.get("inputs", {}).values())
         for name in sorted(observables_used(expressions)):
             if name not in backend.observables:
-                problems.append(f"{where} uses the observable {name!r}, which the {backend.name} backend does not have")
+                problems.append((node["id"], f"{where} uses the observable {name!r}, which the {backend.name} backend does not have"))
         if node["type"] == "action":
             primitive = node["primitive"]
             if primitive not in backend.primitives:
-                problems.append(f"{where} runs the primitive {primitive!r}, which the {backend.name} backend does not have")
+                problems.append((node["id"], f"{where} runs the primitive {primitive!r}, which the {backend.name} backend does not have"))
             elif set(node["inputs"]) != set(backend.primitives[primitive]):
-                problems.append(f"{where} gives {primitive} the inputs {sorted(node['inputs'])}, "
-                                f"but it takes {sorted(backend.primitives[primitive])}")
+                problems.append((node["id"], f"{where} gives {primitive} the inputs {sorted(node['inputs'])}, "
+                                             f"but it takes {sorted(backend.primitives[primitive])} (recompile the tree?)"))
     for primitive, regions in tree.get("affordances", {}).items():
         for name in sorted(observables_used([r["center"] for r in regions])):
             if name not in backend.observables:
-                problems.append(f"the {primitive} affordance uses the observable {name!r}, which the backend does not have")
+                problems.append((None, f"the {primitive} affordance uses the observable {name!r}, which the backend does not have"))
     return problems
+
+
+def check_tree(tree: dict, backend: Backend | None = None) -> None:
+    """Raise BackendConfigError when the backend cannot run the tree, pointing at the first
+    offending node, so a hand-edited, foreign or outdated tree.json fails with a clear message
+    instead of deep inside an episode. Without `backend`, the tree's env and objects and the
+    backend class it names are checked without starting anything (the tuner does this before
+    it makes a run folder)."""
+    if backend is None:
+        check_config(tree["backend"], tree["env"], tree["objects"])
+        backend = backend_class(tree["backend"])
+    problems = mismatches(tree, backend)
+    if problems:
+        node = next((n for n, _ in problems if n is not None), None)
+        raise BackendConfigError("; ".join(message for _, message in problems), None if node else "tree", node)
 
 
 class BoundTree:
@@ -212,10 +226,8 @@ class BoundTree:
 
     def __init__(self, tree: dict, backend: Backend | None = None, values: ParameterValues | None = None):
         self.tree = tree
+        check_tree(tree, backend)  # before a backend is started for nothing
         self.backend = backend or make_backend(tree["backend"], tree["env"], tree["objects"])
-        problems = mismatches(tree, self.backend)
-        if problems:
-            raise BackendConfigError("; ".join(problems), "tree")
         self.values = values or ParameterValues(tree["parameters"])
         self.horizon = int(tree["env"]["horizon"])
         self.use_affordances = True  # False: the affordance penalty is left out of `reward`

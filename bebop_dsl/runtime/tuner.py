@@ -31,12 +31,11 @@ from pathlib import Path
 from typing import Any, Callable
 
 from bebop_dsl.errors import BebopError, Diagnostic
-from bebop_dsl.runtime.backend import check_config
 from bebop_dsl.runtime.config import TuneConfig, save_config
 from bebop_dsl.runtime.evaluation import EvaluationStrategy, evaluate_training, score
 from bebop_dsl.runtime.journal import Journal
 from bebop_dsl.runtime.executor import Executor, make_executor
-from bebop_dsl.runtime.policy import summarize
+from bebop_dsl.runtime.policy import check_tree, summarize
 from bebop_dsl.runtime.subtrees import cascade
 
 SOLVED = 0.95
@@ -124,7 +123,7 @@ class Tuner:
         if not self.space.names:
             raise BebopError([Diagnostic(str(self.out), None, None, "the tree has no learnable parameters: nothing to tune")])
         # Before run() makes the folder: a tree the backend refuses leaves nothing behind.
-        check_config(tree["backend"], tree["env"], tree["objects"])
+        check_tree(tree)
         self.journal = Journal(self.out / "journal.jsonl")
         self._lock_file = None  # held while run() owns the folder (_lock)
         self.stage_trees = cascade(tree) if config.cascaded else [tree]
