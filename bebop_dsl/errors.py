@@ -88,7 +88,7 @@ class BebopError(Exception):
 def read_text(path: str) -> str:
     """Read a user file, turning every I/O problem into a BebopError about that file."""
     try:
-        return Path(path).read_text(encoding="utf-8")
+        return Path(path).read_text(encoding="utf-8-sig")  # a byte-order mark is not part of the text
     except FileNotFoundError:
         raise BebopError([Diagnostic(path, None, None, "no such file")]) from None
     except IsADirectoryError:

@@ -1,6 +1,7 @@
-"""Read and validate tree.json files (docs/tree-format.md).
+"""Read, validate and write tree.json files (docs/tree-format.md).
 
-:func:`load_tree` is the one way the runtime and ``bebop show`` read a compiled tree. It
+:func:`load_tree` is the one way the runtime and ``bebop show`` read a compiled tree, and
+:func:`dumps` / :func:`dump_tree` the one way every command writes one. :func:`load_tree`
 refuses anything that is not a valid format-1 tree with a :class:`BebopError` saying
 where the problem is (the JSON path inside the file), so a hand-edited or truncated tree
 never reaches the simulator.
@@ -91,3 +92,17 @@ def load_tree(path) -> dict:
         raise BebopError([Diagnostic(shown, err.lineno, err.colno, f"not valid JSON: {err.msg}")],
                          {shown: text}) from None
     return validate_tree(doc, shown)
+
+
+def dumps(doc: dict) -> str:
+    """The canonical text of a tree.json document: sorted keys, two-space indent, UTF-8 kept
+    as is, a trailing newline. Compiling the same files twice gives the same bytes."""
+    return json.dumps(doc, indent=2, sort_keys=True, ensure_ascii=False) + "\n"
+
+
+def dump_tree(doc: dict, path) -> None:
+    """Write a tree.json document atomically (a crash never leaves half a file)."""
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(dumps(doc), encoding="utf-8", newline="\n")
+    tmp.replace(path)

@@ -9,9 +9,9 @@ fraction of seeds where the cube stays in the hand after being lifted 10 cm.
 """
 import numpy as np
 
-from bebop_dsl.runtime.backend import PrimitiveResult
-from bebop_dsl.runtime.backends.robosuite import backend as bk
-from bebop_dsl.runtime.backends.robosuite import RobosuiteBackend
+from bebop_dsl.backends.protocol import PrimitiveResult
+from bebop_dsl.backends.robosuite import backend as bk
+from bebop_dsl.backends.robosuite.backend import RobosuiteBackend
 
 ZERO = np.zeros(3)
 

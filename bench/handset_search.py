@@ -29,7 +29,7 @@ import time
 
 import numpy as np
 
-from bebop_dsl.runtime.backends.robosuite import RobosuiteBackend
+from bebop_dsl.backends.robosuite.backend import RobosuiteBackend
 
 VALIDATION_SEEDS = range(1337, 1357)
 

@@ -13,7 +13,7 @@ import multiprocessing
 
 
 def steps_per_second(n_steps: int) -> float:
-    from bebop_dsl.runtime.backends.robosuite import raw_step_rate
+    from bebop_dsl.backends.robosuite.backend import raw_step_rate
 
     return raw_step_rate({"name": "Lift", "horizon": 150, "origin": [0.0, 0.0, 0.8]}, n_steps)["steps_per_s"]
 

@@ -26,8 +26,8 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from bebop_dsl.runtime.optimizer import Optimizer  # noqa: E402
-from bebop_dsl.runtime.space import Real, SearchSpace  # noqa: E402
+from bebop_dsl.optimizer import Optimizer  # noqa: E402
+from bebop_dsl.optimizer.space import Real, SearchSpace  # noqa: E402
 
 
 def rough_reward(x: np.ndarray) -> float:

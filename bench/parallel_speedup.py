@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 from bebop_dsl.compiler import compile_files
-from bebop_dsl.runtime.executor import ProcessExecutor, SerialExecutor
+from bebop_dsl.tuning.executor import ProcessExecutor, SerialExecutor
 
 ROOT = Path(__file__).resolve().parent.parent
 HAND_SET = {"grasp[0].offset.x": 0.0, "grasp[0].offset.y": 0.0, "grasp[0].offset.z": 0.0, "grasp[0].yaw": 0.0,

@@ -22,9 +22,9 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from bebop_dsl.report import read_journal  # noqa: E402
-from bebop_dsl.runtime.executor import SerialExecutor  # noqa: E402
-from bebop_dsl.runtime.space import SearchSpace  # noqa: E402
+from bebop_dsl.tuning.journal import Journal  # noqa: E402
+from bebop_dsl.tuning.executor import SerialExecutor  # noqa: E402
+from bebop_dsl.optimizer.space import SearchSpace  # noqa: E402
 
 
 def sample(records: list[dict], n: int) -> list[dict]:
@@ -47,12 +47,12 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{args.run}: error: no {name} here (not a bebop tune run folder)", file=sys.stderr)
             return 2
     tree = json.loads((args.run / "tree.json").read_text(encoding="utf-8"))
-    journal = read_journal(args.run / "journal.jsonl")
-    header, records = journal[0], [r for r in journal[1:] if r.get("kind") == "evaluation"]
+    journal = Journal(args.run / "journal.jsonl").read()
+    header, records = journal.header, journal.evaluations
     if header["config"].get("cascaded"):
         print("cascaded runs play subtrees; replay supports whole-tree runs only", file=sys.stderr)
         return 2
-    space = SearchSpace.from_tree(tree)
+    space = SearchSpace.from_parameters(tree["parameters"])
     executor = SerialExecutor([tree], use_affordances=header["config"].get("affordances", True))
     replayed = sample(records, args.evaluations)
     compared = differing = 0

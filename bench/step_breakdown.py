@@ -19,10 +19,10 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from bebop_dsl.report import read_journal  # noqa: E402  (read-only, tolerates a torn last line)
-from bebop_dsl.runtime.evaluation import EvaluationStrategy  # noqa: E402
-from bebop_dsl.runtime.optimizer.initial_design import default_n_initial  # noqa: E402
-from bebop_dsl.runtime.space import SearchSpace  # noqa: E402
+from bebop_dsl.interop.report import read_journal  # noqa: E402  (read-only, tolerates a torn last line)
+from bebop_dsl.tuning.evaluation import EvaluationStrategy  # noqa: E402
+from bebop_dsl.optimizer.initial_design import default_n_initial  # noqa: E402
+from bebop_dsl.optimizer.space import SearchSpace  # noqa: E402
 
 
 def breakdown(run_dir: Path) -> dict:
@@ -31,7 +31,7 @@ def breakdown(run_dir: Path) -> dict:
     header, *rest = read_journal(run_dir / "journal.jsonl")
     records = [r for r in rest if r.get("kind") == "evaluation"]
     config = header["config"]
-    space = SearchSpace.from_tree(json.loads((run_dir / "tree.json").read_text(encoding="utf-8")))
+    space = SearchSpace.from_parameters(json.loads((run_dir / "tree.json").read_text(encoding="utf-8"))["parameters"])
     all_episodes = EvaluationStrategy.named(config["evaluation"]).max_episodes
     total = sum(r["steps"] for r in records)
     initial = full_best = full_other = n_full_best = n_full_other = 0

@@ -1,6 +1,6 @@
 """Build a tuning run folder from real toy-backend episodes, for report tests and screenshots.
 
-The real tuner (`bebop_dsl.runtime.tuner.Tuner`) needs the optimizer, which lives on another
+The real tuner (`bebop_dsl.tuning.tuner.Tuner`) needs the optimizer, which lives on another
 branch until it is merged. This module writes the same files the tuner documents — tree.json,
 config.yaml, journal.jsonl (header + one evaluation record per parameter set), curve.csv,
 curve.png, best.json, tuned.json, summary.json — using the runtime's own pieces (Policy on
@@ -21,12 +21,13 @@ from pathlib import Path
 
 import numpy as np
 
-from bebop_dsl.runtime.config import TuneConfig, save_config
-from bebop_dsl.runtime.evaluation import EvaluationStrategy, evaluate_training, score
-from bebop_dsl.runtime.executor import SerialExecutor
-from bebop_dsl.runtime.journal import Journal
+from bebop_dsl.tuning.config import TuneConfig, save_config
+from bebop_dsl.tuning.evaluation import EvaluationStrategy, evaluate_training, score
+from bebop_dsl.tuning.executor import SerialExecutor
+from bebop_dsl.tuning.journal import Journal
 from bebop_dsl.runtime.policy import summarize
-from bebop_dsl.runtime.tuner import SOLVED, plot_curve, tree_digest, tuned_tree
+from bebop_dsl.tuning.run_folder import SOLVED, plot_curve, tuned_tree
+from bebop_dsl.tuning.tuner import tree_digest
 
 FIXTURE = Path(__file__).parent / "fixtures" / "toy_lift.json"
 CURVE_COLUMNS = ["evaluation", "stage", "cum_steps", "value", "best_value",

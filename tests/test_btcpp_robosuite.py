@@ -1,6 +1,6 @@
 """BehaviorTree.CPP and py_trees play the same episodes on the real robosuite Lift.
 
-Needs the robosuite backend (bebop_dsl/runtime/backends/robosuite, from the backend branch);
+Needs the robosuite backend (bebop_dsl/backends/robosuite, from the backend branch);
 skipped where it is not there. One simulator serves both engines: each episode starts from
 `reset(seed)`, which makes it a pure function of the seed and the primitive calls.
 """
@@ -12,7 +12,7 @@ import pytest
 pytest.importorskip("behaviortreepy")
 pytest.importorskip("robosuite")
 try:
-    from bebop_dsl.runtime.backends.robosuite import RobosuiteBackend
+    from bebop_dsl.backends.robosuite.backend import RobosuiteBackend
 except ImportError as exc:  # the backend branch is not merged here
     pytest.skip(f"robosuite backend not available: {exc}", allow_module_level=True)
 

@@ -15,8 +15,8 @@ bt = pytest.importorskip("behaviortreepy")
 
 from bebop_dsl.interop.btcpp import export_btcpp, import_btcpp  # noqa: E402
 from bebop_dsl.interop.btcpp_runner import BTCPPPolicy, loadable_xml, run_episode_btcpp  # noqa: E402
-from bebop_dsl.runtime.backend import PrimitiveResult  # noqa: E402
-from bebop_dsl.runtime.backends.toy import ToyBackend  # noqa: E402
+from bebop_dsl.backends.protocol import PrimitiveResult  # noqa: E402
+from bebop_dsl.backends.toy import ToyBackend  # noqa: E402
 from bebop_dsl.runtime.policy import FAILURE_PENALTY, Policy  # noqa: E402
 
 FIXTURES = Path(__file__).parent / "fixtures"

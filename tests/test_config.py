@@ -7,7 +7,7 @@ import pytest
 import yaml
 
 from bebop_dsl.errors import BebopError
-from bebop_dsl.runtime.config import TuneConfig, load_config, save_config
+from bebop_dsl.tuning.config import TuneConfig, load_config, save_config
 
 ROOT = Path(__file__).parent.parent
 
@@ -29,7 +29,7 @@ def test_every_bad_key_is_reported_with_its_position(tmp_path):
     assert f"{path}:1:1: error: unknown setting 'budget_stpes' (did you mean 'budget_steps'?)" in text
     assert f"{path}:2:1: error: search must be one of bo, random, not 'genetic'" in text
     assert f"{path}:3:1: error: seed takes int, not 'high'" in text
-    assert f"{path}:4:1: error: workers cannot be negative" in text
+    assert f"{path}:4:1: error: workers must be at least 1, not -2" in text
 
 
 def test_broken_yaml_points_at_the_problem(tmp_path):

@@ -4,10 +4,10 @@ from pathlib import Path
 
 import pytest
 
-from bebop_dsl.runtime.config import TuneConfig
-from bebop_dsl.runtime.executor import ProcessExecutor, RayExecutor, SerialExecutor
-from bebop_dsl.runtime.journal import Journal
-from bebop_dsl.runtime.tuner import Tuner
+from bebop_dsl.tuning.config import TuneConfig
+from bebop_dsl.tuning.executor import ProcessExecutor, RayExecutor, SerialExecutor
+from bebop_dsl.tuning.journal import Journal
+from bebop_dsl.tuning.tuner import Tuner
 
 FIXTURES = Path(__file__).parent / "fixtures"
 
@@ -17,7 +17,7 @@ def toy_tree():
 
 
 def journal_without_times(run_dir):
-    records = Journal(Path(run_dir) / "journal.jsonl").records()[1:]
+    records = Journal(Path(run_dir) / "journal.jsonl").read().records[1:]
     return [{k: v for k, v in r.items() if k not in ("elapsed", "seconds")} for r in records]
 
 

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.stats import norm
 
-from bebop_dsl.runtime.optimizer import (GaussianPrior, LocalSearch, PriorWeighted,
+from bebop_dsl.optimizer import (GaussianPrior, LocalSearch, PriorWeighted,
                                          log_expected_improvement)
-from bebop_dsl.runtime.space import Categorical, Integer, Ordinal, Real, SearchSpace
+from bebop_dsl.optimizer.space import Categorical, Integer, Ordinal, Real, SearchSpace
 
 
 def test_log_ei_matches_the_closed_form():

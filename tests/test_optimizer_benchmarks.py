@@ -8,8 +8,8 @@ import math
 
 import numpy as np
 
-from bebop_dsl.runtime.optimizer import Optimizer
-from bebop_dsl.runtime.space import Categorical, Integer, Real, SearchSpace
+from bebop_dsl.optimizer import Optimizer
+from bebop_dsl.optimizer.space import Categorical, Integer, Real, SearchSpace
 
 SEEDS = range(5)
 # Forest size is not what these tests are about, and fitting dominates suggest() at small n:

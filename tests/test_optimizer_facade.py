@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from bebop_dsl.runtime.optimizer import Optimizer
-from bebop_dsl.runtime.space import Categorical, Integer, Ordinal, Real, SearchSpace
+from bebop_dsl.optimizer import Optimizer
+from bebop_dsl.optimizer.space import Categorical, Integer, Ordinal, Real, SearchSpace
 
 SPACE = SearchSpace([Real("a", -1.0, 1.0, std=0.2), Integer("n", 0, 5),
                      Ordinal("o", [0.1, 0.2, 0.5, 1.0]), Categorical("c", ["x", "y", "z"])])
@@ -215,7 +215,7 @@ def test_trees_only_ablation_and_a_space_from_tree_json():
         {"name": "reach[0].side", "group": "reach[0].side", "node": "n4", "behavior": "reach",
          "type": "categorical", "choices": ["left", "right"], "learnable": True},
     ]}
-    space = SearchSpace.from_tree(tree)
+    space = SearchSpace.from_parameters(tree["parameters"])
     opt = Optimizer(space, seed=0, uncertainty="trees", n_initial=3, n_trees=10)
     for _ in range(5):
         p = opt.suggest()

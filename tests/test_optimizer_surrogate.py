@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from bebop_dsl.runtime.optimizer import ExtraTreesSurrogate, nearest_distance
+from bebop_dsl.optimizer import ExtraTreesSurrogate, nearest_distance
 
 
 def _data(n=40, D=2, seed=0):

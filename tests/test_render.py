@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from bebop_dsl.render import RenderError, render_dot, render_tree, tree_to_dot
+from bebop_dsl.interop.render import RenderError, render_dot, render_tree, tree_to_dot
 
 FIXTURES = Path(__file__).parent / "fixtures"
 HAS_DOT = shutil.which("dot") is not None

@@ -8,7 +8,8 @@ from pathlib import Path
 import pytest
 
 from bebop_dsl.errors import BebopError
-from bebop_dsl.report import SOLVED, _inline_svg, collect_run, curve_from_journal, read_curve, render_report, write_report
+from bebop_dsl.interop.report import _inline_svg, collect_run, render_report, write_report
+from bebop_dsl.tuning.run_folder import SOLVED, RunFolder, curve_rows
 from tests.report_toy_run import make_toy_run
 
 HAS_DOT = shutil.which("dot") is not None
@@ -102,8 +103,8 @@ def test_curve_comes_from_curve_csv_not_curve_png(solved_run, tmp_path):
     data = collect_run(run)
     assert data["curve_source"] == "curve.csv"
     # and the journal rebuilds the very same curve when curve.csv is gone
-    from_journal = curve_from_journal(journal(run))
-    csv_rows = read_curve(run / "curve.csv")
+    from_journal = curve_rows(journal(run))
+    csv_rows = RunFolder(run).read_curve()
     keys = ["evaluation", "cum_steps", "best_value", "validation_success", "validation_reward"]
     assert len(from_journal) == len(csv_rows) == 30
     for rebuilt, written in zip(from_journal, csv_rows):
@@ -211,12 +212,12 @@ def test_a_folder_without_tree_json_is_a_clear_error(tmp_path):
 def test_report_of_a_real_tuner_run(tmp_path):
     """Once the optimizer is merged: the report reads what the real tuner writes."""
     try:
-        from bebop_dsl.runtime.optimizer import Optimizer  # noqa: F401
-        from bebop_dsl.runtime.space import SearchSpace  # noqa: F401
+        from bebop_dsl.optimizer import Optimizer  # noqa: F401
+        from bebop_dsl.optimizer.space import SearchSpace  # noqa: F401
     except ImportError:
-        pytest.skip("bebop_dsl.runtime.optimizer is not merged into this branch yet")
-    from bebop_dsl.runtime.config import TuneConfig
-    from bebop_dsl.runtime.tuner import Tuner
+        pytest.skip("bebop_dsl.optimizer is not merged into this branch yet")
+    from bebop_dsl.tuning.config import TuneConfig
+    from bebop_dsl.tuning.tuner import Tuner
 
     tree = json.loads((Path(__file__).parent / "fixtures" / "toy_lift.json").read_text())
     summary = Tuner(tree, tmp_path / "run", TuneConfig(budget_evals=6, budget_steps=None, search="random")).run()

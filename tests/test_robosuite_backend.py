@@ -14,8 +14,8 @@ import textwrap
 import numpy as np
 import pytest
 
-from bebop_dsl.runtime.backend import Backend, BackendConfigError
-from bebop_dsl.runtime.backends.robosuite import STEP_LIMITS, RobosuiteBackend, raw_step_rate
+from bebop_dsl.backends.protocol import Backend, BackendConfigError
+from bebop_dsl.backends.robosuite.backend import STEP_LIMITS, RobosuiteBackend, raw_step_rate
 
 pytestmark = pytest.mark.sim
 
@@ -250,7 +250,7 @@ def test_episode_is_identical_in_a_new_process(lift):
     here = _episode_digest(lift, 21)
     script = textwrap.dedent("""
         import numpy as np
-        from bebop_dsl.runtime.backends.robosuite import RobosuiteBackend
+        from bebop_dsl.backends.robosuite.backend import RobosuiteBackend
         from tests.test_robosuite_backend import _episode_digest, LIFT_ENV, LIFT_OBJECTS
         print("DIGEST", _episode_digest(RobosuiteBackend(LIFT_ENV, LIFT_OBJECTS), 21))
     """)
@@ -378,7 +378,7 @@ def test_a_push_approach_keeps_descending_through_an_overshoot():
     """After a long crossing the arm overshoots the point beside the object it descends to.
     A push's approach keeps descending (correcting xy on the way) while within 5 cm of it;
     the reach/grasp approach, MAPLE's, climbs back to lift height from 2 cm."""
-    from bebop_dsl.runtime.backends.robosuite.backend import PUSH_DESCENT_HYSTERESIS, Approach
+    from bebop_dsl.backends.robosuite.backend import PUSH_DESCENT_HYSTERESIS, Approach
 
     start, lift = np.array([0.0, 0.0, 0.82]), 0.95
     path = [np.array([0.0, 0.0, 0.95]), np.array([0.035, 0.0, 0.90])]  # over the start, then 3.5 cm past it

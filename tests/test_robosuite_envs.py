@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bebop_dsl.runtime.backends.robosuite import RobosuiteBackend
+from bebop_dsl.backends.robosuite.backend import RobosuiteBackend
 from bebop_dsl.runtime.policy import Policy
 
 pytestmark = pytest.mark.sim

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from bebop_dsl.runtime.backends.toy import ToyBackend
+from bebop_dsl.backends.toy import ToyBackend
 from bebop_dsl.runtime.policy import FAILURE_PENALTY, Policy
 
 FIXTURES = Path(__file__).parent / "fixtures"
@@ -51,7 +51,7 @@ def test_affordance_switch_changes_only_the_training_reward(policy):
 
 
 def test_a_tree_asking_for_what_the_backend_lacks_is_refused_when_bound():
-    from bebop_dsl.runtime.backend import BackendConfigError
+    from bebop_dsl.backends.protocol import BackendConfigError
 
     tree = json.loads((FIXTURES / "toy_lift.json").read_text())
     tree["root"]["children"][0]["check"] = {"call": "temperature", "args": [{"obj": "cube"}]}

@@ -11,10 +11,10 @@ from pathlib import Path
 import pytest
 
 from bebop_dsl.compiler import compile_files
-from bebop_dsl.runtime.config import TuneConfig
+from bebop_dsl.tuning.config import TuneConfig
 from bebop_dsl.runtime.params import apply_assignments
 from bebop_dsl.runtime.policy import FAILURE_PENALTY, Policy
-from bebop_dsl.runtime.tuner import Tuner
+from bebop_dsl.tuning.tuner import Tuner
 
 pytestmark = pytest.mark.sim
 ROOT = Path(__file__).parent.parent

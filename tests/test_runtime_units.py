@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from bebop_dsl.errors import BebopError
-from bebop_dsl.runtime.evaluation import EvaluationStrategy
+from bebop_dsl.tuning.evaluation import EvaluationStrategy
 from bebop_dsl.runtime.expr import Evaluator, ExpressionError
-from bebop_dsl.runtime.journal import Journal
+from bebop_dsl.tuning.journal import Journal
 from bebop_dsl.runtime.params import ParameterValues, apply_assignments, load_params_file, parse_literal
 from bebop_dsl.runtime.policy import affordance
-from bebop_dsl.runtime.subtrees import cascade, free_actions
+from bebop_dsl.tuning.cascade import cascade, free_actions
 
 FIXTURES = Path(__file__).parent / "fixtures"
 
@@ -120,9 +120,13 @@ def test_journal_survives_a_torn_last_line(tmp_path):
     journal.append({"kind": "evaluation", "index": 0})
     with open(journal.path, "a") as f:
         f.write('{"kind": "evaluation", "ind')  # a crash in the middle of a write
-    assert [r["kind"] for r in journal.records()] == ["header", "evaluation"]
+    contents = journal.read()
+    assert [r["kind"] for r in contents.records] == ["header", "evaluation"]
+    assert contents.torn == b'{"kind": "evaluation", "ind'
+    journal.repair_torn_tail()  # what --resume does before it appends again
     journal.append({"kind": "evaluation", "index": 1})
-    assert [r.get("index") for r in journal.records()] == [None, 0, 1]
+    assert [r.get("index") for r in journal.read().records] == [None, 0, 1]
+    assert (tmp_path / "journal.jsonl.torn").read_bytes() == b'{"kind": "evaluation", "ind\n'  # kept aside
 
 
 def test_cascade_subtrees_grow_action_by_action():

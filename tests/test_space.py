@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from bebop_dsl.runtime.space import Categorical, Integer, Ordinal, Real, SearchSpace
+from bebop_dsl.optimizer.space import Categorical, Integer, Ordinal, Real, SearchSpace
 
 TREE = {
     "parameters": [
@@ -32,8 +32,8 @@ TREE = {
 }
 
 
-def test_from_tree_keeps_learnable_parameters_in_order():
-    space = SearchSpace.from_tree(TREE)
+def test_from_parameters_keeps_learnable_parameters_in_order():
+    space = SearchSpace.from_parameters(TREE["parameters"])
     assert space.names == ["grasp[0].offset.x", "grasp[0].yaw", "reach[0].n", "reach[0].speed",
                            "reach[0].side"]
     assert space["grasp[0].yaw"] == Real("grasp[0].yaw", -1.57, 1.57, 0.0, 0.785)
@@ -45,19 +45,19 @@ def test_from_tree_keeps_learnable_parameters_in_order():
 
 
 def test_dict_round_trip_is_json():
-    space = SearchSpace.from_tree(TREE)
+    space = SearchSpace.from_parameters(TREE["parameters"])
     assert SearchSpace.from_dict(json.loads(json.dumps(space.to_dict()))) == space
 
 
 def test_unit_encoding_of_each_type():
-    space = SearchSpace.from_tree(TREE)
+    space = SearchSpace.from_parameters(TREE["parameters"])
     x = space.to_unit({"grasp[0].offset.x": 0.05, "grasp[0].yaw": -1.57, "reach[0].n": 2,
                        "reach[0].speed": 0.5, "reach[0].side": "right"})
     np.testing.assert_allclose(x, [1.0, 0.0, 1 / 3, 1.0, 0.5])
 
 
 def test_bad_values_are_rejected():
-    space = SearchSpace.from_tree(TREE)
+    space = SearchSpace.from_parameters(TREE["parameters"])
     good = space.defaults()
     for name, bad in [("grasp[0].yaw", 2.0), ("reach[0].n", 2.5), ("reach[0].n", 5),
                       ("reach[0].speed", 0.3), ("reach[0].side", "down")]:
@@ -70,7 +70,7 @@ def test_bad_values_are_rejected():
 
 
 def test_from_unit_clips_and_rounds():
-    space = SearchSpace.from_tree(TREE)
+    space = SearchSpace.from_parameters(TREE["parameters"])
     p = space.from_unit([1.7, -3.0, 0.49, 0.74, 0.26])
     assert p == {"grasp[0].offset.x": 0.05, "grasp[0].yaw": -1.57, "reach[0].n": 2,
                  "reach[0].speed": 0.2, "reach[0].side": "right"}
@@ -78,7 +78,7 @@ def test_from_unit_clips_and_rounds():
 
 
 def test_subspace():
-    space = SearchSpace.from_tree(TREE)
+    space = SearchSpace.from_parameters(TREE["parameters"])
     sub = space.subspace(["reach[0].side", "grasp[0].yaw"])
     assert sub.names == ["grasp[0].yaw", "reach[0].side"]  # the parent's order
     with pytest.raises(KeyError):
@@ -86,7 +86,7 @@ def test_subspace():
 
 
 def test_sample_is_uniform_over_discrete_members_and_in_bounds():
-    space = SearchSpace.from_tree(TREE)
+    space = SearchSpace.from_parameters(TREE["parameters"])
     samples = space.sample(np.random.default_rng(0), 3000)
     counts = {n: sum(s["reach[0].n"] == n for s in samples) for n in (1, 2, 3, 4)}
     # Each of the 4 members should get ~750; the ends must not be half-weighted.

@@ -10,10 +10,10 @@ from pathlib import Path
 import pytest
 
 from bebop_dsl.errors import BebopError
-from bebop_dsl.runtime.config import TuneConfig
-from bebop_dsl.runtime.journal import Journal
-from bebop_dsl.runtime.space import SearchSpace
-from bebop_dsl.runtime.tuner import Tuner
+from bebop_dsl.tuning.config import TuneConfig
+from bebop_dsl.tuning.journal import Journal
+from bebop_dsl.optimizer.space import SearchSpace
+from bebop_dsl.tuning.tuner import Tuner
 
 FIXTURES = Path(__file__).parent / "fixtures"
 ROOT = Path(__file__).parent.parent
@@ -31,7 +31,7 @@ def config(**kw):
 
 def evaluations(run_dir):
     return [(r["index"], r["stage"], r["params"], r["value"], r["cum_steps"])
-            for r in Journal(Path(run_dir) / "journal.jsonl").records() if r["kind"] == "evaluation"]
+            for r in Journal(Path(run_dir) / "journal.jsonl").read().records if r["kind"] == "evaluation"]
 
 
 def test_a_run_writes_every_output_and_learns(tmp_path):
@@ -66,7 +66,7 @@ def test_a_run_journaled_before_design_start_existed_resumes_with_its_uniform_de
     Tuner(toy_tree(), tmp_path / "old", config()).run(resume=True)
     assert evaluations(tmp_path / "old") == evaluations(tmp_path / "whole")
     Tuner(toy_tree(), tmp_path / "new", config(budget_evals=1)).run()
-    defaults = SearchSpace.from_tree(toy_tree()).defaults()
+    defaults = SearchSpace.from_parameters(toy_tree()["parameters"]).defaults()
     assert evaluations(tmp_path / "new")[0][2] == json.loads(json.dumps(defaults))  # new runs start at the defaults
     assert evaluations(tmp_path / "old")[0][2] != evaluations(tmp_path / "new")[0][2]
 
@@ -112,8 +112,8 @@ def test_cascaded_learning_moves_from_the_grasp_to_the_whole_tree(tmp_path):
 
 SCRIPT = """
 import json, sys
-from bebop_dsl.runtime.config import TuneConfig
-from bebop_dsl.runtime.tuner import Tuner
+from bebop_dsl.tuning.config import TuneConfig
+from bebop_dsl.tuning.tuner import Tuner
 tree = json.load(open(sys.argv[1]))
 cfg = TuneConfig(budget_evals=int(sys.argv[3]), validation_episodes=4, stop_success=None, n_initial=8)
 Tuner(tree, sys.argv[2], cfg).run(resume=sys.argv[4] == "resume")

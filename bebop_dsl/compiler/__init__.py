@@ -1,7 +1,9 @@
 """The bebop compiler: domain + task text -> checked model -> plan -> tree.json.
 
 Use :func:`compile_files` (or :func:`compile_texts`) for the whole pipeline and
-:func:`load` to parse and check without planning.
+:func:`load` to parse and check without planning. The compiler knows no simulator: pass
+``check_env`` (see :data:`~bebop_dsl.compiler.check.EnvCheck`) to have a backend check the
+task's env block; :func:`bebop_dsl.compile_files` passes the backend registry's.
 """
 from __future__ import annotations
 
@@ -10,12 +12,13 @@ from pathlib import Path
 
 from bebop_dsl.errors import BebopError, read_text
 from bebop_dsl.compiler import model
-from bebop_dsl.compiler.check import check_domain, check_task
-from bebop_dsl.compiler.emit import dumps, emit_tree
+from bebop_dsl.compiler.check import EnvCheck, check_domain, check_task
+from bebop_dsl.compiler.emit import emit_tree
 from bebop_dsl.compiler.expand import expand
 from bebop_dsl.compiler.parse import parse_domain, parse_task
 from bebop_dsl.compiler.plan import plan
 from bebop_dsl.compiler.trim import trim
+from bebop_dsl.treefile import dumps
 
 
 @dataclass(frozen=True)
@@ -38,7 +41,7 @@ def _with_sources(err: BebopError, sources: Sources) -> BebopError:
     return BebopError(err.diagnostics, merged)
 
 
-def load(sources: Sources) -> tuple[model.Domain, model.Task | None]:
+def load(sources: Sources, check_env: EnvCheck | None = None) -> tuple[model.Domain, model.Task | None]:
     """Parse and check a domain (and task). Raises BebopError listing every problem."""
     try:
         domain = parse_domain(sources.domain_text, sources.domain_path)
@@ -46,15 +49,15 @@ def load(sources: Sources) -> tuple[model.Domain, model.Task | None]:
         task = None
         if sources.task_text is not None:
             task = parse_task(sources.task_text, sources.task_path)
-            check_task(task, sources.task_text, domain)
+            check_task(task, sources.task_text, domain, check_env)
         return domain, task
     except BebopError as err:
         raise _with_sources(err, sources) from None
 
 
-def compile_texts(sources: Sources) -> dict:
+def compile_texts(sources: Sources, check_env: EnvCheck | None = None) -> dict:
     """The whole pipeline on in-memory texts; returns the tree.json document."""
-    domain, task = load(sources)
+    domain, task = load(sources, check_env)
     try:
         planned = trim(plan(domain, task), domain)
     except BebopError as err:
@@ -71,10 +74,11 @@ def read_sources(domain_path: str, task_path: str | None = None) -> Sources:
                    Path(task_path).as_posix() if task_path else None, task_text)
 
 
-def compile_files(domain_path: str, task_path: str) -> dict:
+def compile_files(domain_path: str, task_path: str, check_env: EnvCheck | None = None) -> dict:
     """Compile files to a tree.json document; paths are recorded as given."""
-    return compile_texts(read_sources(domain_path, task_path))
+    return compile_texts(read_sources(domain_path, task_path), check_env)
 
 
-def compile_to_text(domain_path: str, task_path: str) -> str:
-    return dumps(compile_files(domain_path, task_path))
+def compile_to_text(domain_path: str, task_path: str, check_env: EnvCheck | None = None) -> str:
+    """Compile files to the canonical tree.json text."""
+    return dumps(compile_files(domain_path, task_path, check_env))

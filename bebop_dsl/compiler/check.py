@@ -8,6 +8,7 @@ Later stages (planner, emitter) may then assume the model is well formed.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Callable, Iterable, Optional
 
 from bebop_dsl.errors import BebopError, Diagnostic
 from bebop_dsl.compiler import model as m
@@ -15,7 +16,6 @@ from bebop_dsl.compiler import model as m
 ARG_TYPES = ("object", "frame", "vec3", "float", "int", "bool", "enum")
 LEARN_KINDS = ("real", "int", "vec3", "ordinal", "categorical")
 FIXED_KINDS = ("float", "int", "vec3")
-NONE_FRAME = "none"
 
 # Pure functions every expression may call: name -> (argument types, result type).
 BUILTINS: dict[str, tuple[tuple[str, ...], str]] = {
@@ -257,7 +257,7 @@ class Checker:
     def check_range(self, name, kind, low, high, default, std, what: str = "default") -> None:
         """Bounds of a real/int/vec3 parameter: types, low <= high, default and std."""
         want = "vec3" if kind == "vec3" else "float"
-        lo, hi = literal_value(low), literal_value(high)
+        lo, hi = m.literal_value(low), m.literal_value(high)
         for e, v in ((low, lo), (high, hi)):
             if v is None or (want == "vec3") != isinstance(v, tuple):
                 self.report(_pos_of(e), f"bound of `{name}` must be a {'vec3 literal' if want == 'vec3' else 'number'}")
@@ -267,7 +267,7 @@ class Checker:
                 self.report(_pos_of(low), f"min > max for `{name}{axis}`: {a:g} > {b:g}")
                 return
         if default is not None:
-            d = literal_value(default)
+            d = m.literal_value(default)
             if d is None or (want == "vec3") != isinstance(d, tuple):
                 self.report(_pos_of(default), f"{what} of `{name}` must be a {'vec3 literal' if want == 'vec3' else 'number'}")
             else:
@@ -276,7 +276,7 @@ class Checker:
                         self.report(_pos_of(default), f"{what} of `{name}{axis}` is {v:g}, outside its bounds {a:g} .. {b:g}")
                         break
         if std is not None:
-            s = literal_value(std)
+            s = m.literal_value(std)
             if not isinstance(s, (int, float)) or isinstance(s, bool):
                 self.report(_pos_of(std), f"std of `{name}` must be a number")
             elif s <= 0:
@@ -291,7 +291,7 @@ class Checker:
             for a in term.args:
                 self.expr_type(a.value, scope, domain)
             return
-        bound = bind_term_args(term, cond, self)
+        bound = m.bind_term_args(term, cond, self.report)
         if bound is None:
             return
         for decl in cond.args:
@@ -306,7 +306,7 @@ class Checker:
             if literal_only and isinstance(value, m.Name) and value.id not in scope:
                 self.report(value.pos, f"{literal_only} over an unknown object `{value.id}`" + _known(scope))
                 continue
-            if literal_only and not isinstance(value, m.Name) and literal_value(value) is None:
+            if literal_only and not isinstance(value, m.Name) and m.literal_value(value) is None:
                 self.report(_pos_of(value), f"`{decl.name}` of `{term.name}` must be a literal value or a name")
                 continue
             t = self.expr_type(value, scope, domain)
@@ -319,62 +319,6 @@ class Checker:
             sources = {self.path: self.source}
             sources.update(extra_sources or {})
             raise BebopError(self.diagnostics, sources)
-
-
-def bind_term_args(term: m.Term, cond: m.ConditionDecl, checker: Checker | None) -> dict[str, m.Expr] | None:
-    """Match a term's positional and named arguments to the condition's declared arguments.
-
-    Returns ``{arg name: expression}`` including declared defaults, or None (after
-    reporting) when the arguments do not fit.
-    """
-    def fail(pos, message):
-        if checker is not None:
-            checker.report(pos, message)
-        return None
-
-    names = [a.name for a in cond.args]
-    bound: dict[str, m.Expr] = {}
-    positional = [a for a in term.args if a.name is None]
-    if len(positional) > len(names):
-        return fail(term.pos, f"wrong arity: `{cond.name}` takes {len(names)} argument"
-                              f"{'s' * (len(names) != 1)}, got {len(positional)}")
-    for decl, arg in zip(cond.args, positional):
-        bound[decl.name] = arg.value
-    ok = True
-    for arg in term.args:
-        if arg.name is None:
-            continue
-        if arg.name not in names:
-            fail(arg.pos, f"`{cond.name}` has no argument `{arg.name}`")
-            ok = False
-        elif arg.name in bound:
-            fail(arg.pos, f"argument `{arg.name}` of `{cond.name}` given twice")
-            ok = False
-        else:
-            bound[arg.name] = arg.value
-    for decl in cond.args:
-        if decl.name not in bound:
-            if decl.default is None:
-                fail(term.pos, f"wrong arity: `{cond.name}` needs a value for `{decl.name}`")
-                ok = False
-            else:
-                bound[decl.name] = decl.default
-    return bound if ok else None
-
-
-def literal_value(e: m.Expr | None):
-    """The Python value of a literal expression (numbers, vec3 of numbers, bools, strings)."""
-    if isinstance(e, m.Num):
-        return e.value
-    if isinstance(e, m.Bool):
-        return e.value
-    if isinstance(e, m.Str):
-        return e.value
-    if isinstance(e, m.Vec):
-        items = [literal_value(i) for i in e.items]
-        if all(isinstance(i, (int, float)) and not isinstance(i, bool) for i in items):
-            return tuple(float(i) for i in items)
-    return None
 
 
 def _components(lo, hi):
@@ -424,7 +368,7 @@ def check_domain(domain: m.Domain, source: str) -> None:
     for cond in domain.conditions:
         scope = c.check_args(cond.args, domain)
         scope.update(c.check_params(cond.params, scope))
-        scope.setdefault(NONE_FRAME, "frame")
+        scope.setdefault(m.NONE_FRAME, "frame")
         if cond.check is None:
             c.report(cond.pos, f"condition `{cond.name}` needs a `check` expression")
         else:
@@ -459,7 +403,7 @@ def check_label(c: Checker, label: str | None, pos: m.Pos, names: list[str]) -> 
 
 def check_behavior(c: Checker, b: m.BehaviorDecl, domain: m.Domain) -> None:
     scope = c.check_args(b.args, domain)
-    scope[NONE_FRAME] = "frame"
+    scope[m.NONE_FRAME] = "frame"
     for term in b.pre + b.post:
         c.check_term(term, domain, scope)
     if b.cost < 0:
@@ -614,20 +558,22 @@ def resolve_param(domain: m.Domain, behavior: m.BehaviorDecl, name: str) -> m.Pa
     return next((p for p in target.params if p.name == name), None) if target else None
 
 
-def check_task(task: m.Task, source: str, domain: m.Domain) -> None:
-    """Raise BebopError listing every problem in the task (the domain is already checked)."""
+def check_task(task: m.Task, source: str, domain: m.Domain, check_env: EnvCheck | None = None) -> None:
+    """Raise BebopError listing every problem in the task (the domain is already checked).
+
+    With ``check_env`` the backend's view of the env block and bindings is asked too."""
     c = Checker(task.path, source)
     if task.domain is not None and task.domain != domain.name:
         c.report(task.pos, f"task is written for domain `{task.domain}`, but the domain file is `{domain.name}`")
     if task.env is None:
         c.report(task.pos, "the task needs an `env NAME { ... }` block")
     else:
-        check_env(c, task.env)
+        check_env_block(c, task.env)
     c.check_unique(task.objects, "object")
     known_tags = domain_tags(domain)
-    scope = {NONE_FRAME: "frame"}
+    scope = {m.NONE_FRAME: "frame"}
     for obj in task.objects:
-        if obj.name == NONE_FRAME:
+        if obj.name == m.NONE_FRAME:
             c.report(obj.pos, "`none` is the built-in task origin frame and cannot be an object name")
             continue
         for tag in obj.tags:
@@ -648,7 +594,7 @@ def check_task(task: m.Task, source: str, domain: m.Domain) -> None:
             t = c.expr_type(aff.center, scope, domain)
             if t is not None and t != "vec3":
                 c.report(_pos_of(aff.center), f"an affordance centre must be a vec3, got {describe(t)}")
-            th = literal_value(aff.threshold)
+            th = m.literal_value(aff.threshold)
             if th is None or isinstance(th, (bool, str)):
                 c.report(_pos_of(aff.threshold), "an affordance threshold must be a number or a vec3 literal")
             elif min(th if isinstance(th, tuple) else (th,)) < 0:
@@ -681,30 +627,32 @@ def check_task(task: m.Task, source: str, domain: m.Domain) -> None:
             c.check_range(f"{ov.behavior}.{ov.param}", p.kind, p.low, p.high, ov.fixed, None, "fixed value")
             continue
         c.check_range(f"{ov.behavior}.{ov.param}", p.kind, ov.low, ov.high, ov.default, ov.std)
-    if task.env is not None and not c.diagnostics:
-        check_backend_config(c, task, domain)
+    if task.env is not None and check_env is not None and not c.diagnostics:
+        check_backend_config(c, task, domain, check_env)
     c.raise_if_any()
 
 
-def check_backend_config(c: Checker, task: m.Task, domain: m.Domain) -> None:
-    """Ask the backend whether it has the env settings and object bindings the task names, so
-    a misspelt key or a value of the wrong kind is reported here, not when a run starts."""
-    from bebop_dsl.compiler.emit import env_json, objects_json  # emit imports this module
-    from bebop_dsl.runtime.backend import BackendConfigError, check_config
+EnvCheck = Callable[[str, dict, dict], Iterable[tuple[Optional[str], str]]]
+"""``check_env(backend, env, objects)`` returns the problems a backend finds with a task's env
+settings and object bindings, as (key, message) pairs: key ``"env.<setting>"``,
+``"objects.<name>"``, ``"backend"`` or None. The compiler knows no backend; the caller (the
+command line, :func:`bebop_dsl.compile_files`) passes the registry's check."""
 
-    try:
-        check_config(domain.backend or domain.name, env_json(task), objects_json(task))
-    except BackendConfigError as err:
-        section, _, name = (err.key or "").partition(".")
+
+def check_backend_config(c: Checker, task: m.Task, domain: m.Domain, check_env: EnvCheck) -> None:
+    """Ask the backend whether it has the env settings and object bindings the task names, so
+    a misspelt key or a value of the wrong kind is reported at its line, not when a run starts."""
+    for key, message in check_env(domain.backend or domain.name, m.env_settings(task), m.object_bindings(task)):
+        section, _, name = (key or "").partition(".")
         pos = task.env.pos
         if section == "env":
             pos = next((e.pos for e in task.env.entries if e.key == name), task.env.pos)
         elif section == "objects":
             pos = next((o.pos for o in task.objects if o.name == name), task.pos)
-        c.report(pos, str(err))
+        c.report(pos, message)
 
 
-def check_env(c: Checker, env: m.EnvDecl) -> None:
+def check_env_block(c: Checker, env: m.EnvDecl) -> None:
     seen = {}
     for e in env.entries:
         if e.key in seen:
@@ -713,10 +661,10 @@ def check_env(c: Checker, env: m.EnvDecl) -> None:
         if e.key == "name":
             c.report(e.pos, "the env name is given after `env`, not as a key")
         for v in (e.value, e.high):
-            if v is not None and literal_value(v) is None:
+            if v is not None and m.literal_value(v) is None:
                 c.report(_pos_of(v), f"env value of `{e.key}` must be a number, string, bool or vec3 literal")
         if e.high is not None:
-            lo, hi = literal_value(e.value), literal_value(e.high)
+            lo, hi = m.literal_value(e.value), m.literal_value(e.high)
             if isinstance(lo, tuple) and isinstance(hi, tuple):
                 for axis, (a, b) in _components(lo, hi):
                     if a > b:
@@ -727,11 +675,11 @@ def check_env(c: Checker, env: m.EnvDecl) -> None:
             c.report(env.pos, f"env `{env.name}` needs `{required}`")
     horizon = next((e for e in env.entries if e.key == "horizon"), None)
     if horizon is not None:
-        h = literal_value(horizon.value)
+        h = m.literal_value(horizon.value)
         if isinstance(h, bool) or not isinstance(h, int) or h < 1 or horizon.high is not None:
             c.report(_pos_of(horizon.value), "env `horizon` must be a positive whole number of atomic steps")
     origin = next((e for e in env.entries if e.key == "origin"), None)
-    if origin is not None and not isinstance(literal_value(origin.value), tuple):
+    if origin is not None and not isinstance(m.literal_value(origin.value), tuple):
         c.report(origin.pos, "env `origin` must be a vec3 (world position of the frame `none`)")
 
 
@@ -756,13 +704,13 @@ def check_goal(c: Checker, goal: m.GoalDecl, domain: m.Domain, scope) -> None:
             c.report(s.pos, f"`{cond.name}` has no parameter `{s.name}`" +
                      (f" (parameters: {', '.join(params)})" if params else ""))
             continue
-        v = literal_value(s.value)
+        v = m.literal_value(s.value)
         t = c.expr_type(s.value, {}, None) if v is not None else None
         if v is None:
             c.report(_pos_of(s.value), f"setting `{s.name}` must be a literal value")
         elif not assignable(t, param_type(p) if p.kind not in ("real", "int") else "float"):
             c.report(_pos_of(s.value), f"type mismatch: `{s.name}` is {describe(param_type(p))}, got {describe(t)}")
         elif p.learnable and p.low is not None and isinstance(v, (int, float)):
-            lo, hi = literal_value(p.low), literal_value(p.high)
+            lo, hi = m.literal_value(p.low), m.literal_value(p.high)
             if isinstance(lo, (int, float)) and not lo <= v <= hi:
                 c.report(_pos_of(s.value), f"`{s.name}` = {v:g} is outside its bounds {lo:g} .. {hi:g}")

@@ -10,9 +10,8 @@ import hashlib
 import json
 
 from bebop_dsl.compiler import model as m
-from bebop_dsl.compiler.check import literal_value
+from bebop_dsl.compiler.model import NONE_FRAME, env_settings, literal_value, object_bindings, plain
 from bebop_dsl.compiler.expand import TreeNode
-from bebop_dsl.compiler.ground import NONE_FRAME
 
 FORMAT = "bebop-tree"
 VERSION = 1
@@ -30,13 +29,6 @@ def value_json(value, kind: str):
     if kind == "enum":
         return {"str": value}
     return {"num": float(value)}
-
-
-def plain(value):
-    """A bound argument value as plain JSON (args, env)."""
-    if isinstance(value, tuple):
-        return [plain(v) for v in value]
-    return value
 
 
 class ExprEmitter:
@@ -172,8 +164,8 @@ def emit_tree(root: TreeNode, domain: m.Domain, task: m.Task, domain_bytes: byte
         "backend": domain.backend or domain.name,
         "inputs_sha256": digest,
         "sources": {"domain": sources["domain"], "task": sources["task"]},
-        "env": env_json(task),
-        "objects": objects_json(task),
+        "env": env_settings(task),
+        "objects": object_bindings(task),
         "affordances": affordances_json(task, objects),
         "root": root_json,
         "parameters": parameters,
@@ -188,18 +180,6 @@ def post_json(fact) -> dict:
     return ExprEmitter(values, params)(cond.check)
 
 
-def objects_json(task: m.Task) -> dict:
-    return {o.name: {"binding": o.binding, "tags": list(o.tags)} for o in task.objects}
-
-
-def env_json(task: m.Task) -> dict:
-    env = {"name": task.env.name}
-    for e in task.env.entries:
-        value = plain(literal_value(e.value))
-        env[e.key] = [value, plain(literal_value(e.high))] if e.high is not None else value
-    return env
-
-
 def affordances_json(task: m.Task, objects: set[str]) -> dict:
     out: dict[str, list] = {}
     emitter = ExprEmitter({}, {}, objects)
@@ -211,8 +191,3 @@ def affordances_json(task: m.Task, objects: set[str]) -> dict:
         threshold = [float(t) for t in th] if isinstance(th, tuple) else [float(th)] * 3
         regions.append({"center": emitter(a.center), "threshold": threshold})
     return out
-
-
-def dumps(doc: dict) -> str:
-    """The canonical text of a tree.json document."""
-    return json.dumps(doc, indent=2, sort_keys=True, ensure_ascii=False) + "\n"

@@ -18,7 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 from bebop_dsl.compiler import model as m
-from bebop_dsl.compiler.check import literal_value
+from bebop_dsl.compiler.model import literal_value
 from bebop_dsl.compiler.ground import Fact, GroundBehavior, bind_call, format_label
 from bebop_dsl.compiler.plan import PlanNode
 

@@ -10,9 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from bebop_dsl.compiler import model as m
-from bebop_dsl.compiler.check import bind_term_args, literal_value
+from bebop_dsl.compiler.model import NONE_FRAME, bind_term_args, literal_value
 
-NONE_FRAME = "none"
 
 
 def fmt_value(v) -> str:
@@ -67,7 +66,7 @@ class Fact:
 
 def make_fact(domain: m.Domain, term: m.Term, binding: dict) -> Fact:
     cond = domain.condition(term.name)
-    bound = bind_term_args(term, cond, None)
+    bound = bind_term_args(term, cond)
     values = tuple(normalize(eval_value(bound[a.name], binding), a.type.kind) for a in cond.args)
     return Fact(cond, cond.name, values)
 

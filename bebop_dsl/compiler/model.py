@@ -367,3 +367,84 @@ class Task:
 
     def object(self, name: str) -> ObjectDecl | None:
         return next((o for o in self.objects if o.name == name), None)
+
+
+# ---------------------------------------------------------------- helpers every stage shares
+NONE_FRAME = "none"  # the built-in frame of the task origin
+
+
+def bind_term_args(term: Term, cond: ConditionDecl, report=None) -> dict[str, Expr] | None:
+    """Match a term's positional and named arguments to the condition's declared arguments.
+
+    Returns ``{arg name: expression}`` including declared defaults, or None when the
+    arguments do not fit, after calling ``report(pos, message)`` for each problem (when given).
+    """
+    def fail(pos, message):
+        if report is not None:
+            report(pos, message)
+        return None
+
+    names = [a.name for a in cond.args]
+    bound: dict[str, Expr] = {}
+    positional = [a for a in term.args if a.name is None]
+    if len(positional) > len(names):
+        return fail(term.pos, f"wrong arity: `{cond.name}` takes {len(names)} argument"
+                              f"{'s' * (len(names) != 1)}, got {len(positional)}")
+    for decl, arg in zip(cond.args, positional):
+        bound[decl.name] = arg.value
+    ok = True
+    for arg in term.args:
+        if arg.name is None:
+            continue
+        if arg.name not in names:
+            fail(arg.pos, f"`{cond.name}` has no argument `{arg.name}`")
+            ok = False
+        elif arg.name in bound:
+            fail(arg.pos, f"argument `{arg.name}` of `{cond.name}` given twice")
+            ok = False
+        else:
+            bound[arg.name] = arg.value
+    for decl in cond.args:
+        if decl.name not in bound:
+            if decl.default is None:
+                fail(term.pos, f"wrong arity: `{cond.name}` needs a value for `{decl.name}`")
+                ok = False
+            else:
+                bound[decl.name] = decl.default
+    return bound if ok else None
+
+
+def literal_value(e: Expr | None):
+    """The Python value of a literal expression (numbers, vec3 of numbers, bools, strings)."""
+    if isinstance(e, Num):
+        return e.value
+    if isinstance(e, Bool):
+        return e.value
+    if isinstance(e, Str):
+        return e.value
+    if isinstance(e, Vec):
+        items = [literal_value(i) for i in e.items]
+        if all(isinstance(i, (int, float)) and not isinstance(i, bool) for i in items):
+            return tuple(float(i) for i in items)
+    return None
+
+
+def plain(value):
+    """A literal value as plain JSON (a vec3 tuple becomes a list)."""
+    if isinstance(value, tuple):
+        return [plain(v) for v in value]
+    return value
+
+
+def env_settings(task: Task) -> dict:
+    """The task's env block as the plain mapping a backend checks (tree.json's ``env``)."""
+    env = {"name": task.env.name}
+    for e in task.env.entries:
+        value = plain(literal_value(e.value))
+        env[e.key] = [value, plain(literal_value(e.high))] if e.high is not None else value
+    return env
+
+
+def object_bindings(task: Task) -> dict:
+    """The task's objects as tree.json's ``objects``: name -> binding and tags."""
+    return {o.name: {"binding": o.binding, "tags": list(o.tags)} for o in task.objects}

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 from bebop_dsl.errors import BebopError, Diagnostic
 from bebop_dsl.compiler import model as m
 from bebop_dsl.compiler.ground import NONE_FRAME, Fact, GroundBehavior, make_fact, normalize
-from bebop_dsl.compiler.check import literal_value, bind_term_args
+from bebop_dsl.compiler.model import bind_term_args, literal_value
 
 MAX_TICKS = 100
 MAX_DEPTH = 100
@@ -166,7 +166,7 @@ class Planner:
     def match(self, decl: m.BehaviorDecl, post: m.Term, fact: Fact) -> tuple[dict | None, str]:
         """Bind ``decl``'s arguments so that ``post`` equals ``fact``; else (None, reason)."""
         arg_decls = {a.name: a for a in decl.args}
-        bound = bind_term_args(post, fact.cond, None)
+        bound = bind_term_args(post, fact.cond)
         binding: dict = {}
         for cond_arg, value in zip(fact.cond.args, fact.values):
             e = bound[cond_arg.name]

@@ -40,7 +40,7 @@ except ImportError as exc:  # an optional dependency: say how to get it
 
 from bebop_dsl.interop.groot2_client import Groot2Client, wait_until_serving
 from bebop_dsl.interop.btcpp import COMPOSITES, BTCPPFormatError, export_btcpp, import_btcpp, node_id_of, node_type
-from bebop_dsl.runtime.backend import Backend
+from bebop_dsl.backends.protocol import Backend
 from bebop_dsl.runtime.params import ParameterValues
 from bebop_dsl.runtime.policy import BoundTree, EpisodeResult
 

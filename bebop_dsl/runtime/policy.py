@@ -28,7 +28,7 @@ import numpy as np
 import py_trees
 from py_trees.common import Status
 
-from bebop_dsl.runtime.backend import Backend, BackendConfigError, PrimitiveResult, backend_class, check_config, make_backend
+from bebop_dsl.backends import Backend, BackendConfigError, PrimitiveResult, backend_class, check_config, make_backend
 from bebop_dsl.runtime.expr import Evaluator, observables_used
 from bebop_dsl.runtime.params import ParameterValues
 

@@ -1,0 +1,99 @@
+"""The contract between the runtime and a simulator (docs/backend.md).
+
+A backend owns one simulated world. The runtime resets it, asks it for observables while it
+evaluates condition checks, and asks it to run primitives when action nodes tick. Nothing
+else crosses this boundary, so adding a simulator means writing one class and registering
+it (:mod:`bebop_dsl.backends.registry`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable, ClassVar, Mapping, Protocol, runtime_checkable
+
+import numpy as np
+
+
+class BackendConfigError(ValueError):
+    """A tree asks for something its backend does not have.
+
+    Attributes
+    ----------
+    key : str or None
+        The offending setting, e.g. ``"env.name"``, ``"env.lift_heigth"``, ``"objects.cube"``
+        or ``"backend"``, so that the caller can point at its line.
+    node : str or None
+        The id of the offending tree node, when the problem is a node's.
+    """
+
+    def __init__(self, message: str, key: str | None = None, node: str | None = None):
+        super().__init__(message)
+        self.key = key
+        self.node = node
+
+
+@dataclass
+class PrimitiveResult:
+    """What one primitive call did.
+
+    Attributes
+    ----------
+    steps : int
+        Atomic (controller) steps the call took.
+    rewards : list of float
+        The environment's reward after each of those steps (``len(rewards) == steps``).
+    completed : bool
+        Whether the primitive reached its own end condition.
+    target : numpy.ndarray or None
+        Where the call aimed (the affordance of the call is judged there).
+    fault : str or None
+        Why the simulation became unusable during the call, if it did.
+    preempted : bool
+        The call ended early because the caller's ``stop()`` held after a step.
+    """
+
+    steps: int
+    rewards: list[float] = field(default_factory=list)
+    completed: bool = False
+    target: np.ndarray | None = None
+    fault: str | None = None
+    preempted: bool = False
+
+
+@runtime_checkable
+class Backend(Protocol):
+    """What the runtime needs of a simulator.
+
+    ``name``, ``observables`` (name -> number of arguments) and ``primitives`` (name -> input
+    names) are class attributes, so a tree can be checked against a backend class without
+    starting it.
+    """
+
+    name: ClassVar[str]
+    observables: ClassVar[Mapping[str, int]]
+    primitives: ClassVar[Mapping[str, tuple[str, ...]]]
+
+    def reset(self, seed: int) -> None:
+        """Start an episode that is a pure function of ``seed`` and the calls that follow."""
+        ...
+
+    def observe(self, name: str, *args):
+        """The value of an observable (a vec3 as a numpy array, a float or a bool)."""
+        ...
+
+    def run_primitive(self, name: str, inputs: dict, max_steps: int,
+                      stop: Callable[[], bool] | None = None) -> PrimitiveResult:
+        """Run one primitive call of at most ``max_steps`` atomic steps. After each step the
+        call ends early (``preempted``) when ``stop()`` holds."""
+        ...
+
+    def primitive_done(self, name: str, inputs: dict, calls: int) -> bool:
+        """Whether the primitive's own end condition holds now, after ``calls`` calls."""
+        ...
+
+    def success(self) -> bool:
+        """The environment's own success test of its built-in task."""
+        ...
+
+    def close(self) -> None:
+        """Release the simulator."""
+        ...

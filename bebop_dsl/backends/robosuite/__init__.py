@@ -1,0 +1,17 @@
+"""The robosuite backend: MAPLE-style primitives and environments on robosuite 1.5.2.
+
+Only :data:`SPEC` lives here. Settings are checked by :mod:`.config`, which never imports
+MuJoCo, so ``bebop compile`` stays fast; the simulator is imported when the backend class is
+loaded (:mod:`.backend`).
+"""
+from bebop_dsl.backends.registry import BackendSpec
+from bebop_dsl.backends.robosuite.config import check_config
+
+
+def _load() -> type:
+    from bebop_dsl.backends.robosuite.backend import RobosuiteBackend
+
+    return RobosuiteBackend
+
+
+SPEC = BackendSpec("robosuite", check_config, _load, can_render=True)

@@ -1,0 +1,127 @@
+"""MAPLE's arm controllers as absolute world-frame goals for robosuite 1.5's OSC.
+
+MAPLE drives the Panda with OSC_POSITION_YAW (x, y, z, yaw; roll and pitch held so the gripper
+points down) or OSC_POSITION (x, y, z; orientation held). Its skills give the OSC an absolute
+world goal every step. Here the OSC part controller runs with `input_type="absolute"` and
+`input_ref_frame="world"` (world.py), and `ArmCommander.action` turns a goal position, a
+gripper heading and a gripper command into that controller's 7-number action.
+
+Headings ("yaw") are measured relative to the gripper's home heading on robosuite 1.5: with
+R = Rz(HOME_HEADING + yaw) · Ry(pi) the gripper points straight down, and yaw = 0 is the
+heading the Panda starts each episode with. A parallel gripper looks the same after a half
+turn, so goals are wrapped into [-pi/2, pi/2): the wrist never turns more than a quarter turn
+away from home to reach an equivalent grasp.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from bebop_dsl.backends.robosuite.config import BackendSettings
+
+# Heading of the 1.5 Panda grip site at its home pose in the Rz(h)·Ry(pi) convention
+# (measured: the grip site's x axis points along world +y when the episode starts).
+HOME_HEADING = -np.pi / 2
+_GRIPPER_DOWN = np.diag([-1.0, 1.0, -1.0])  # Ry(pi): z axis pointing down
+
+YAW_TOLERANCE = 0.20  # rad: MAPLE's orientation-reached test
+MAX_TURN_PER_STEP = 0.5  # rad: MAPLE's OSC_POSITION_YAW output_max for yaw
+
+
+def wrap_angle(angle: float) -> float:
+    """Angle in [-pi, pi)."""
+    return float((angle + np.pi) % (2 * np.pi) - np.pi)
+
+
+def wrap_half_turn(angle: float) -> float:
+    """Angle in [-pi/2, pi/2): the equivalent heading of a half-turn-symmetric gripper."""
+    return float((angle + np.pi / 2) % np.pi - np.pi / 2)
+
+
+def nearest_heading(goal: float, current: float, period: float = np.pi) -> float:
+    """The heading equivalent to `goal` (up to `period`) that is the least turn from `current`.
+
+    A cube looks the same every quarter turn: grasping it at goal or goal + pi/2 is the same
+    grasp, and turning to the nearer one takes at most pi/4 instead of pi/2.
+    """
+    return float(current + (goal - current + period / 2) % period - period / 2)
+
+
+def yaw_error(goal: float, current: float) -> float:
+    """Smallest rotation taking the gripper from `current` to a heading equivalent to `goal`."""
+    return wrap_half_turn(goal - current)
+
+
+def gripper_down_matrix(yaw: float) -> np.ndarray:
+    """World orientation of a downward gripper with heading `yaw` (relative to home)."""
+    c, s = np.cos(HOME_HEADING + yaw), np.sin(HOME_HEADING + yaw)
+    rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return rz @ _GRIPPER_DOWN
+
+
+def gripper_yaw_of_matrix(mat: np.ndarray) -> float:
+    """Inverse of `gripper_down_matrix` for the heading (roll/pitch ignored), wrapped to [-pi, pi)."""
+    heading = np.arctan2(-mat[1, 0], -mat[0, 0])
+    return wrap_angle(heading - HOME_HEADING)
+
+
+def binarise_gripper(command) -> float:
+    """MAPLE's binary gripper: True/>=0.1 closes (+1), False/<=-0.1 opens (-1), else holds (0)."""
+    if isinstance(command, (bool, np.bool_)):
+        return 1.0 if command else -1.0
+    g = float(command)
+    if abs(g) < 0.1:
+        return 0.0
+    return -1.0 if g < 0 else 1.0
+
+
+class ArmCommander:
+    """Builds robosuite actions for absolute goals: clip to MAPLE's position limits, add orientation."""
+
+    def __init__(self, env, settings: BackendSettings):
+        self.env = env
+        self.settings = settings
+        robot = env.robots[0]
+        self.gripper_dof = int(robot.gripper["right"].dof) if robot.gripper.get("right") is not None else 0
+        self.action_dim = int(env.action_dim)
+        self.uses_yaw = settings.controller == "OSC_POSITION_YAW"
+        self._site = robot.eef_site_id["right"]
+
+    def eef_pos(self) -> np.ndarray:
+        return np.array(self.env.sim.data.site_xpos[self._site])
+
+    def eef_yaw(self) -> float:
+        return gripper_yaw_of_matrix(np.asarray(self.env.sim.data.site_xmat[self._site]).reshape(3, 3))
+
+    def action(self, goal_pos, yaw: float, gripper: float) -> np.ndarray:
+        """The action that sends the gripper to `goal_pos` with heading `yaw`, gripper command ±1/0.
+
+        OSC_POSITION ignores `yaw` and holds the home heading (MAPLE's fixed gripper-down
+        orientation).
+        """
+        lo, hi = self.settings.position_limits
+        pos = np.clip(np.asarray(goal_pos, float), lo, hi)
+        # Not wrapped to a half turn: the hand looks the same turned by pi, but what it holds
+        # does not (a peg would point backwards), and a wrapped goal near ±pi/2 flipped to the
+        # other side, so the OSC turned the long way round.
+        heading = 0.0
+        if self.uses_yaw:
+            # MAPLE's OSC_POSITION_YAW takes deltas with output_max 0.5 rad of yaw per step.
+            # Our absolute goal gets the same cap: given a whole 1.3 rad turn at once, the OSC
+            # saturates the arm's torques and drags the hand sideways (a peg grasp then ran out
+            # of its 20 steps); capped, the same turn and the approach both finish in time.
+            current = self.eef_yaw()
+            heading = current + float(np.clip(wrap_angle(float(yaw) - current), -MAX_TURN_PER_STEP, MAX_TURN_PER_STEP))
+        rotvec = Rotation.from_matrix(gripper_down_matrix(heading)).as_rotvec()
+        grip = np.full(self.gripper_dof, float(gripper))
+        action = np.concatenate([pos, rotvec, grip])
+        assert action.shape == (self.action_dim,), (action.shape, self.action_dim)
+        return action
+
+    def gripper_command_state(self) -> float:
+        """The Panda gripper's integrated command in [-1 open, +1 closed] (0 if it has no fingers)."""
+        g = self.env.robots[0].gripper.get("right")
+        if g is None or self.gripper_dof == 0:
+            return 0.0
+        # PandaGripper integrates sign(command) by 0.2 per control step into [-c, +c].
+        return float(np.asarray(g.current_action, float)[-1])

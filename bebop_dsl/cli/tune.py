@@ -1,0 +1,151 @@
+"""``bebop tune``: learn a tree's parameters. Its flags are TuneConfig's settings
+(:mod:`bebop_dsl.tuning.config`), so their types, ranges, choices and help come from there."""
+from __future__ import annotations
+
+import json
+import signal
+import sys
+from pathlib import Path
+
+import click
+
+from bebop_dsl.backends.protocol import BackendConfigError
+from bebop_dsl.cli.app import INTERRUPTED
+from bebop_dsl.cli.common import load_tree, tree_error
+from bebop_dsl.tuning import config as tune_config
+
+
+def _stop_like_ctrl_c() -> None:
+    """Make `kill PID` (SIGTERM) and Ctrl-C end a run the same way: outputs written, exit 130.
+
+    A shell starts background jobs with SIGINT ignored, and Python's default for SIGTERM is to
+    die without running `finally` blocks; a long tuning run should stop cleanly either way.
+    """
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, interrupt)
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+def _progress(quiet: bool):
+    def show(record: dict) -> None:
+        if quiet:
+            return
+        validation = record.get("best_validation") or {}
+        val = f"{validation['success_rate']:.0%}" if validation else "-"
+        mark = "  new best, validated" if record.get("validation") else ""
+        best = record.get("best_value")
+        click.echo(
+            f"eval {record['index'] + 1:>4}  stage {record['stage']}  steps {record['cum_steps']:>8,}  "
+            f"reward {record['value']:>9.2f}  best {best if best is None else round(best, 2)!s:>9}  "
+            f"validation {val:>4}{mark}",
+            err=True,
+        )
+
+    return show
+
+
+def _check(name: str):
+    """A click callback refusing what the setting's declaration refuses."""
+    declared = tune_config.setting(name)
+
+    def callback(ctx, param, value):
+        if value is not None and not isinstance(value, bool):
+            problem = declared.problem(name, value)
+            if problem:
+                raise click.BadParameter(problem.removeprefix(f"{name} "))
+        return value
+
+    return callback
+
+
+def setting_options(command):
+    """Add one option per TuneConfig setting that has a flag, in declaration order."""
+    defaults = tune_config.defaults()
+    for name, declared in reversed(list(tune_config.settings().items())):
+        if declared.flag is None:
+            continue
+        default = defaults[name]
+        shown = "" if default is None else f" [{str(default).lower() if isinstance(default, bool) else default}]"
+        if declared.kind is bool:  # a flag that sets the opposite of the default
+            option = click.option(declared.flag, name, is_flag=True, default=None,
+                                  flag_value=not default, help=declared.help)
+        else:
+            kind = click.Choice(declared.choices) if declared.choices else declared.kind
+            option = click.option(declared.flag, name, type=kind, metavar=declared.metavar,
+                                  callback=_check(name), help=declared.help + shown)
+        command = option(command)
+    return command
+
+
+@click.command("tune")
+@click.argument("tree_path", metavar="[TREE]", required=False, type=click.Path(dir_okay=False))
+@click.option("--out", "out_dir", type=click.Path(file_okay=False), help="Run folder to create (default runs/<task>-<seed>).")
+@click.option("--resume", "resume_dir", type=click.Path(file_okay=False, exists=True),
+              help="Continue the run in this folder after a crash or Ctrl-C; no finished evaluation is lost or repeated.")
+@click.option("--config", "config_file", type=click.Path(dir_okay=False), help="YAML file of settings; flags override it.")
+@setting_options
+@click.option("--json", "as_json", is_flag=True, help="Print the summary as JSON.")
+@click.option("--quiet", "-q", is_flag=True, help="No per-evaluation progress lines.")
+def tune_command(tree_path, out_dir, resume_dir, config_file, as_json, quiet, **settings):
+    """Tune the parameters of TREE with BeBOP's Bayesian optimization.
+
+    Every finished evaluation is in RUN/journal.jsonl before the next starts; the run folder
+    also gets tuned.json (runnable by `bebop run`), best.json, curve.csv, curve.png and
+    summary.json.
+
+    \b
+    Examples:
+      bebop tune lift.json --budget-steps 100000 --out runs/lift-0
+      bebop tune lift.json --cascaded --out runs/lift-c
+      bebop tune --resume runs/lift-0
+    """
+    from bebop_dsl.tuning.tuner import Tuner
+
+    if resume_dir:
+        run = Path(resume_dir)
+        tree_path = tree_path or str(run / "tree.json")
+        base = tune_config.load_config(run / "config.yaml") if (run / "config.yaml").exists() else tune_config.TuneConfig()
+        out_dir = out_dir or resume_dir
+        if Path(out_dir).resolve() != run.resolve():
+            raise click.UsageError("--out and --resume name different folders")
+    else:
+        if not tree_path:
+            raise click.UsageError("give a TREE to tune, or --resume RUN_DIR")
+        base = tune_config.load_config(config_file) if config_file else tune_config.TuneConfig()
+    config = base.replace(**settings)
+    tree = load_tree(tree_path)
+    out_dir = out_dir or f"runs/{tree.get('task', 'tree')}-{config.seed}"
+    try:
+        tuner = Tuner(tree, out_dir, config, progress=_progress(quiet or as_json))
+    except BackendConfigError as exc:
+        raise tree_error(tree_path, exc) from None
+    _stop_like_ctrl_c()
+    try:
+        summary = tuner.run(resume=bool(resume_dir))
+    except BackendConfigError as exc:
+        raise tree_error(tree_path, exc) from None
+    except KeyboardInterrupt:
+        click.echo(f"interrupted: {tuner.state.evaluations} evaluations are safe in {out_dir}/journal.jsonl; "
+                   f"continue with: bebop tune --resume {out_dir}", err=True)
+        sys.exit(INTERRUPTED)
+    finally:
+        tuner.executor.close()
+    if as_json:
+        click.echo(json.dumps(summary, indent=2, sort_keys=True))
+        return
+    validation = summary["best_validation"] or {}
+    click.echo(f"stopped: {summary['stopped']}")
+    click.echo(f"{summary['evaluations']} evaluations, {summary['training_steps']:,} training steps, "
+               f"{summary['wall_seconds']:.0f} s")
+    if validation:
+        click.echo(f"best tree: validation success {validation['success_rate']:.0%} "
+                   f"(mean reward {validation['mean_dense_reward']:.1f}) over {validation['episodes']} held-out seeds")
+    if summary["steps_to_95"] is not None:
+        click.echo(f"solved (≥ 95 % validation success) after {summary['steps_to_95']:,} training steps")
+    if summary["evaluations"]:
+        click.echo(f"tuned tree: {out_dir}/tuned.json   (bebop run {out_dir}/tuned.json --episodes 20)")
+
+
+COMMANDS = [tune_command]

@@ -1,0 +1,67 @@
+"""The initial design: points evaluated before the surrogate has data to learn from.
+
+BeBOP uses ``10 * D`` uniformly random points (paper §III-B). Its optimizer, HyperMapper, puts
+the default configuration into that design (the paper's code passes each node's parameter values
+as the defaults), so by default (``start="defaults"``) point 0 is the space's defaults — the
+values the domain and task files give — and the rest are uniform. ``start="random"`` makes every
+point uniform (the design of runs made before defaults were included).
+
+When priors are given (cascaded learning: the previous subtree's best values), the design follows
+πBO and draws from the prior instead, and its very first point is the prior mean itself
+(dimensions without a prior at their defaults), so the solution carried over from the previous
+subtree is always evaluated.
+
+Every point is drawn from the RNG the optimizer derives for that suggestion, so point ``k`` of the
+design does not depend on how many other points were drawn before it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .space import SearchSpace
+from .acquisition import GaussianPrior
+
+__all__ = ["RandomDesign", "default_n_initial", "DESIGN_STARTS"]
+
+DESIGN_STARTS = ("defaults", "random")
+
+
+def default_n_initial(space: SearchSpace) -> int:
+    """``10 * D`` (at least 2, so that the first surrogate has something to fit)."""
+    return max(10 * len(space), 2)
+
+
+class RandomDesign:
+    """Uniform (or prior-shaped) random points of ``space``, one per call."""
+
+    def __init__(self, space: SearchSpace, prior: GaussianPrior | None = None, start: str = "defaults"):
+        if start not in DESIGN_STARTS:
+            raise ValueError(f"start must be one of {DESIGN_STARTS}, got {start!r}")
+        self.space = space
+        self.prior = prior
+        self.start = start
+
+    def params(self, k: int, rng: np.random.Generator) -> dict:
+        """Design point number ``k`` (0-based) as a parameter dict. The starting point is the
+        given values exactly: through unit coordinates and back, 0.02 comes out as
+        0.020000000000000004, and that alone changed a chaotic Door episode's outcome."""
+        start = self._start(k)
+        return dict(start) if start is not None else self.space.from_unit(self._sample(rng))
+
+    def point(self, k: int, rng: np.random.Generator) -> np.ndarray:
+        """Unit coordinates of design point number ``k`` (0-based)."""
+        start = self._start(k)
+        return self.space.to_unit(start) if start is not None else self._sample(rng)
+
+    def _sample(self, rng: np.random.Generator) -> np.ndarray:
+        source = self.space if self.prior is None else self.prior
+        return source.sample_unit(rng, 1)[0]
+
+    def _start(self, k: int) -> dict | None:
+        """The design's fixed first point (defaults, or the prior means over them), if ``k`` is it."""
+        if k != 0:
+            return None
+        if self.prior is not None:
+            return {**self.space.defaults(), **self.prior.means}
+        return self.space.defaults() if self.start == "defaults" else None

@@ -1,0 +1,199 @@
+"""Tuning settings: one frozen :class:`TuneConfig`, from defaults, a YAML file and flags.
+
+Each setting is declared once, below, with its type, range, choices and help text; the YAML
+reader (``--config tune.yaml``), the ``bebop tune`` flags and the report all derive from that
+declaration, so a value the flags refuse is refused in a file too. The file is read with
+``yaml.safe_load`` and checked before anything is written: an unknown key, a duplicated key,
+a wrong type or a value out of range is an error at the key's line and column. The effective
+configuration is saved in the run folder, so a run can be explained and resumed from it.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+from typing import Any, Callable
+
+import yaml
+
+from bebop_dsl.errors import BebopError, Diagnostic, did_you_mean, read_text
+
+
+@dataclass(frozen=True)
+class Setting:
+    """How one TuneConfig field is checked and offered as a flag.
+
+    ``kind`` is int, float, str or bool; ``nullable`` admits None (no limit). ``low``/``high``
+    bound numbers (``low_open``: strictly above ``low``); ``choices`` lists the allowed strings.
+    ``flag`` is the ``bebop tune`` option (None: file only); ``metavar`` names its value;
+    ``check`` returns a problem with a value the rest cannot express.
+    """
+
+    help: str
+    kind: type
+    nullable: bool = False
+    low: float | None = None
+    high: float | None = None
+    low_open: bool = False
+    choices: tuple[str, ...] = ()
+    flag: str | None = None
+    metavar: str | None = None
+    check: Callable[[Any], str | None] | None = None
+
+    def problem(self, name: str, value: Any) -> str | None:
+        """Why ``value`` is not acceptable for setting ``name``, or None."""
+        if value is None:
+            return None if self.nullable else f"{name} needs a value"
+        kinds = (int, float) if self.kind is float else (self.kind,)
+        if isinstance(value, bool) != (self.kind is bool) or not isinstance(value, kinds):
+            return f"{name} takes {self.kind.__name__}, not {value!r}"
+        if self.kind is float and not math.isfinite(value):
+            return f"{name} must be a finite number, not {value!r}"
+        if self.choices and value not in self.choices:
+            return f"{name} must be one of {', '.join(self.choices)}, not {value!r}"
+        if self.low is not None and (value <= self.low if self.low_open else value < self.low):
+            above = "above" if self.low_open else "at least"
+            return f"{name} must be {above} {self.low:g}, not {value!r}"
+        if self.high is not None and value > self.high:
+            return f"{name} must be at most {self.high:g}, not {value!r}"
+        return self.check(value) if self.check is not None else None
+
+
+def _evaluation_problem(value: str) -> str | None:
+    from bebop_dsl.tuning.evaluation import EvaluationStrategy
+
+    try:
+        EvaluationStrategy.named(value)
+    except ValueError as exc:
+        return str(exc)
+    return None
+
+
+def _setting(default, help: str, kind: type, **options):
+    return field(default=default, metadata={"setting": Setting(help, kind, **options)})
+
+
+@dataclass(frozen=True)
+class TuneConfig:
+    """Every setting of a tuning run (see each field's help, or ``bebop tune --help``)."""
+
+    budget_steps: int | None = _setting(100_000, "Stop after this many training atomic steps.", int,
+                                        nullable=True, low=1, flag="--budget-steps")
+    budget_evals: int | None = _setting(None, "Stop after this many parameter sets.", int,
+                                        nullable=True, low=1, flag="--budget-evals")
+    budget_seconds: float | None = _setting(None, "Stop after this much wall time (seconds).", float,
+                                            nullable=True, low=0, low_open=True, flag="--budget-seconds")
+    stop_success: float | None = _setting(1.0, "Stop once validation success reaches this.", float,
+                                          nullable=True, low=0, high=1, flag="--stop-success")
+    seed: int = _setting(0, "Optimizer seed.", int, low=0, flag="--seed")
+    search: str = _setting("bo", "Bayesian optimization, or random search.", str,
+                           choices=("bo", "random"), flag="--search")
+    uncertainty: str = _setting("distance", "Surrogate uncertainty: across-tree variance plus the distance "
+                                "term (the paper's), or the trees alone.", str,
+                                choices=("distance", "trees"), flag="--uncertainty")
+    evaluation: str = _setting("adaptive", "Episodes per parameter set: adaptive (3..20), fixed-1, fixed-20 or "
+                               "fixed-N.", str, flag="--evaluation", metavar="STRATEGY", check=_evaluation_problem)
+    affordances: bool = _setting(True, "Include the affordance penalty in the training reward (--no-affordances leaves it out).", bool, flag="--no-affordances")
+    cascaded: bool = _setting(False, "Learn subtree by subtree, each seeding the next with priors.", bool,
+                              flag="--cascaded")
+    cascade_batch: int = _setting(50, "Evaluations per cascade batch.", int, low=1)
+    n_initial: int | None = _setting(None, "Initial design size (null: 10 per dimension).", int, nullable=True, low=1)
+    design_start: str = _setting("defaults", "First point of the initial design: the tree's default values, or "
+                                 "random like the rest.", str, choices=("defaults", "random"), flag="--design-start")
+    prior_beta: float = _setting(10.0, "Strength of cascade priors (piBO's beta).", float, low=0)
+    train_seed: int = _setting(100, "Seed of the first training episode.", int, low=0)
+    validation_seed: int = _setting(1337, "Seed of the first validation episode.", int, low=0)
+    validation_episodes: int = _setting(20, "Held-out episodes per validation.", int, low=1)
+    workers: int = _setting(1, "Simulator processes playing episodes in parallel.", int, low=1, flag="--workers")
+    executor: str = _setting("local", "Where episodes run: local processes, or Ray actors "
+                             "(pip install \"bebop-dsl[ray]\").", str, choices=("local", "ray"), flag="--executor")
+    address: str | None = _setting(None, "Ray cluster address for executor ray, e.g. auto or ray://head:10001.",
+                                   str, nullable=True, flag="--address")
+
+    def __post_init__(self):
+        problems = [p for f in fields(self) if (p := setting(f.name).problem(f.name, getattr(self, f.name)))]
+        if problems:
+            raise ValueError("; ".join(problems))
+
+    def replace(self, **changes) -> "TuneConfig":
+        """A copy with the given settings changed; None values leave a setting as it is."""
+        return dataclasses.replace(self, **{k: v for k, v in changes.items() if v is not None})
+
+    def to_dict(self) -> dict[str, Any]:
+        """Every setting by name (what config.yaml and the journal header hold)."""
+        return dataclasses.asdict(self)
+
+
+def setting(name: str) -> Setting:
+    """The declaration of one TuneConfig field."""
+    return _FIELDS[name].metadata["setting"]
+
+
+def settings() -> dict[str, Setting]:
+    """Every setting's declaration, in field order."""
+    return {name: f.metadata["setting"] for name, f in _FIELDS.items()}
+
+
+def defaults() -> dict[str, Any]:
+    """Every setting's default value."""
+    return {name: f.default for name, f in _FIELDS.items()}
+
+
+_FIELDS = {f.name: f for f in fields(TuneConfig)}
+
+
+def validate(data: dict[str, Any], source: str, positions: dict[str, tuple[int, int]] | None = None) -> TuneConfig:
+    """Build a TuneConfig from a mapping, reporting every bad key at once."""
+    positions = positions or {}
+    diagnostics, values = [], {}
+    for key, value in data.items():
+        line, col = positions.get(key, (None, None))
+        if key not in _FIELDS:
+            hint = did_you_mean(key, _FIELDS) or f" (known: {', '.join(_FIELDS)})"
+            diagnostics.append(Diagnostic(source, line, col, f"unknown setting {key!r}{hint}"))
+            continue
+        problem = setting(key).problem(key, value)
+        if problem:
+            diagnostics.append(Diagnostic(source, line, col, problem))
+            continue
+        values[key] = value
+    if diagnostics:
+        raise BebopError(diagnostics)
+    return TuneConfig(**values)
+
+
+def load_config(path: str | Path) -> TuneConfig:
+    """Read and check a tune.yaml; BebopError (with positions) on any problem."""
+    path = str(path)
+    text = read_text(path)
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        line, col = (mark.line + 1, mark.column + 1) if mark else (None, None)
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise BebopError([Diagnostic(path, line, col, f"invalid YAML: {problem}")]) from None
+    if data is None:
+        return TuneConfig()
+    if not isinstance(data, dict):
+        raise BebopError([Diagnostic(path, 1, 1, "a tuning config is a mapping of settings, e.g. 'budget_steps: 50000'")])
+    positions: dict[str, tuple[int, int]] = {}
+    duplicates = []
+    if isinstance(node, yaml.MappingNode):
+        for key_node, _ in node.value:
+            where = (key_node.start_mark.line + 1, key_node.start_mark.column + 1)
+            if key_node.value in positions:  # PyYAML would silently keep the last one
+                duplicates.append(Diagnostic(path, *where, f"{key_node.value} is set twice (first on line "
+                                                           f"{positions[key_node.value][0]})"))
+            else:
+                positions[key_node.value] = where
+    if duplicates:
+        raise BebopError(duplicates)
+    return validate(data, path, positions)
+
+
+def save_config(config: TuneConfig, path: str | Path) -> None:
+    """Write the effective configuration (config.yaml of a run folder)."""
+    Path(path).write_text(yaml.safe_dump(config.to_dict(), sort_keys=True), encoding="utf-8")

@@ -1,0 +1,123 @@
+"""The run history: one JSON line per finished evaluation, on disk before the next starts.
+
+The journal is the tuner's only memory. Each record is written with a single ``write`` of a
+complete line, flushed and fsynced, so a crash or ``kill -9`` loses at most the evaluation that
+was in progress: its line is then *torn* (the last line, without its newline). ``--resume``
+rebuilds the tuner by replaying the records; nothing is pickled.
+
+Reading never loses a finished evaluation:
+
+- :meth:`Journal.read` is read-only (what ``bebop report`` and the bench scripts use): it
+  returns every record and says whether the last line was torn;
+- a damaged line anywhere else (not JSON, or not a record) makes :meth:`Journal.read` raise a
+  :class:`BebopError` naming its line: such a journal was edited or corrupted, and resuming
+  from part of it would silently re-run and overwrite later evaluations;
+- :meth:`Journal.repair_torn_tail` (what ``--resume`` calls) moves a torn last line to
+  ``journal.jsonl.torn`` beside the journal before the run appends again, so even the bytes of
+  an unfinished record are kept.
+"""
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from bebop_dsl.errors import BebopError, Diagnostic
+
+MAX_LINE_BYTES = 64 * 1024 * 1024  # one record; a larger "line" is not a journal
+
+
+@dataclass(frozen=True)
+class JournalContents:
+    """What a journal file holds: its records in order, and a torn last line if any."""
+
+    records: list[dict[str, Any]]
+    torn: bytes = b""  # the unfinished last line (no newline), empty when the file ends cleanly
+
+    @property
+    def header(self) -> dict[str, Any] | None:
+        return self.records[0] if self.records and self.records[0].get("kind") == "header" else None
+
+    @property
+    def evaluations(self) -> list[dict[str, Any]]:
+        return [r for r in self.records if r.get("kind") == "evaluation"]
+
+
+class Journal:
+    """Appends records to, and reads, one ``journal.jsonl``."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+
+    def exists(self) -> bool:
+        return self.path.exists() and self.path.stat().st_size > 0
+
+    def append(self, record: dict[str, Any]) -> None:
+        """Write one record as one line, flushed and fsynced before returning."""
+        line = json.dumps(record, sort_keys=True, separators=(",", ":"), allow_nan=False) + "\n"
+        with open(self.path, "a", encoding="utf-8") as f:
+            f.write(line)
+            f.flush()
+            os.fsync(f.fileno())
+
+    def read(self) -> JournalContents:
+        """Every record, read-only. Raises BebopError at the first damaged complete line."""
+        if not self.path.exists():
+            return JournalContents([])
+        data = self.path.read_bytes()
+        records: list[dict[str, Any]] = []
+        start, number = 0, 0
+        while start < len(data):
+            number += 1
+            end = data.find(b"\n", start)
+            if end < 0:  # no newline: a write that did not finish, unless all but the newline landed
+                tail = data[start:]
+                record = _parse(tail)
+                return JournalContents(records + [record], b"") if record is not None else JournalContents(records, tail)
+            line = data[start:end]
+            record = _parse(line)
+            if record is None:
+                self._damaged(number, line)
+            records.append(record)
+            start = end + 1
+        return JournalContents(records)
+
+    def _damaged(self, number: int, line: bytes) -> None:
+        what = "is not a journal record" if line.strip() else "is empty"
+        hint = ("; it was edited or corrupted, so the run cannot be resumed from it safely: restore the line, "
+                "or remove it and every line after it to resume from the evaluations before it")
+        raise BebopError([Diagnostic(str(self.path), number, 1, f"line {number} {what}{hint}")])
+
+    def repair_torn_tail(self) -> int:
+        """Move a torn last line aside (to ``journal.jsonl.torn``) so appending can go on, and
+        end a complete last record that lacks only its newline. Returns the number of bytes
+        moved aside (0 when there was no torn line)."""
+        contents = self.read()
+        if not contents.torn:
+            if self.exists() and not self.path.read_bytes().endswith(b"\n"):
+                with open(self.path, "ab") as f:
+                    f.write(b"\n")
+            return 0
+        aside = self.path.with_name(self.path.name + ".torn")
+        with open(aside, "ab") as f:
+            f.write(contents.torn + b"\n")
+            f.flush()
+            os.fsync(f.fileno())
+        with open(self.path, "r+b") as f:
+            f.truncate(self.path.stat().st_size - len(contents.torn))
+            f.flush()
+            os.fsync(f.fileno())
+        return len(contents.torn)
+
+
+def _parse(line: bytes) -> dict[str, Any] | None:
+    """A record (a JSON object with a ``kind``), or None."""
+    if len(line) > MAX_LINE_BYTES:
+        return None
+    try:
+        record = json.loads(line)
+    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError):
+        return None
+    return record if isinstance(record, dict) and isinstance(record.get("kind"), str) else None

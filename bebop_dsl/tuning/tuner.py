@@ -1,0 +1,338 @@
+"""`bebop tune`: Bayesian optimization of a tree's parameters on real episodes.
+
+The loop (one iteration = one parameter set):
+
+    suggest → fill into the tree → training episodes (adaptive 3..20) → observe the mean
+    → if it is the best so far: validation on 20 held-out seeds → journal the record
+
+Everything the loop knows is in the journal (`journal.jsonl`), so `--resume` rebuilds the
+optimizer by replaying the finished evaluations and proposes exactly what an uninterrupted
+run would have. The run folder's files are described in :mod:`.run_folder`.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import signal
+import threading
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from bebop_dsl.errors import BebopError, Diagnostic
+from bebop_dsl.optimizer import Optimizer, SearchSpace
+from bebop_dsl.runtime.policy import check_tree, summarize
+from bebop_dsl.tuning.cascade import cascade
+from bebop_dsl.tuning.config import TuneConfig, save_config
+from bebop_dsl.tuning.evaluation import EvaluationStrategy, evaluate_training, score
+from bebop_dsl.tuning.executor import Executor, make_executor
+from bebop_dsl.tuning.run_folder import SOLVED, CurveBuilder, RunFolder
+# Settings a resumed run may change: they decide when to stop, not what is proposed.
+RESUMABLE_CHANGES = {"budget_steps", "budget_evals", "budget_seconds", "stop_success", "workers", "executor", "address"}
+
+
+def tree_digest(tree: dict) -> str:
+    """What identifies the tree a journal belongs to."""
+    return hashlib.sha256(json.dumps(tree, sort_keys=True).encode()).hexdigest()
+
+
+@dataclass
+class _Stage:
+    tree: dict
+    names: list[str]
+    optimizer: Any
+    best_value: float | None = None
+    best_params: dict[str, Any] | None = None
+    evaluations: int = 0
+    batch_start_best: float | None = None
+
+
+@dataclass
+class TuneState:
+    evaluations: int = 0
+    steps: int = 0
+    elapsed: float = 0.0
+    best_value: float | None = None
+    best_values: dict[str, Any] = field(default_factory=dict)  # full tree, all learnable params
+    best_validation: dict[str, Any] | None = None
+    steps_to_solved: int | None = None
+    curve: CurveBuilder = field(default_factory=CurveBuilder)
+
+
+def _make_optimizer(space, config: TuneConfig, stage: int, priors: dict[str, Any] | None):
+    return Optimizer(
+        space,
+        seed=config.seed + 1000 * stage,
+        search=config.search,
+        uncertainty=config.uncertainty,
+        n_initial=config.n_initial,
+        design_start=config.design_start,
+        priors=priors,
+        prior_beta=config.prior_beta,
+    )
+
+
+class Tuner:
+    """Tunes one tree into one run folder. `run()` starts or resumes; it returns the summary."""
+
+    def __init__(
+        self,
+        tree: dict,
+        out_dir: str | Path,
+        config: TuneConfig,
+        *,
+        backend=None,
+        executor: Executor | None = None,
+        progress: Callable[[dict[str, Any]], None] | None = None,
+    ):
+        self.tree = tree
+        self.out = Path(out_dir)
+        self.folder = RunFolder(self.out)
+        self.config = config
+        self.progress = progress or (lambda record: None)
+        self.strategy = EvaluationStrategy.named(
+            config.evaluation,
+            train_seed=config.train_seed,
+            validation_seed=config.validation_seed,
+            validation_episodes=config.validation_episodes,
+        )
+        self.space = SearchSpace.from_parameters(tree["parameters"])
+        if not self.space.names:
+            raise BebopError([Diagnostic(str(self.out), None, None, "the tree has no learnable parameters: nothing to tune")])
+        # Before run() makes the folder: a tree the backend refuses leaves nothing behind.
+        check_tree(tree)
+        self.journal = self.folder.journal
+        self._lock_file = None  # held while run() owns the folder (_lock)
+        self.stage_trees = cascade(tree) if config.cascaded else [tree]
+        self.executor = executor or make_executor(self.stage_trees, config.workers, config.affordances, backend,
+                                                  kind=config.executor, address=config.address)
+        self.stages: list[_Stage] = []
+        self.state = TuneState(curve=CurveBuilder(final_stage=len(self.stage_trees) - 1))
+
+    # --- stages ---------------------------------------------------------------------
+    def _open_stage(self, index: int) -> _Stage:
+        stage_tree = self.stage_trees[index]
+        names = [p["name"] for p in stage_tree["parameters"] if p.get("learnable", True)]
+        priors = None
+        if index > 0 and self.stages[-1].best_params:
+            learned = set(self.stages[-1].names)  # subtrees nest: this covers every earlier stage
+            priors = {n: v for n, v in self._full_values(self.stages[-1].best_params).items() if n in learned}
+        stage = _Stage(stage_tree, names, _make_optimizer(self.space.subspace(names), self.config, index, priors))
+        self.stages.append(stage)
+        return stage
+
+    def _full_values(self, stage_params: dict[str, Any]) -> dict[str, Any]:
+        """All learnable values: defaults, then the best of earlier stages, then these."""
+        values = self.space.defaults()
+        for stage in self.stages[:-1]:
+            values.update(stage.best_params or {})
+        values.update(stage_params)
+        return values
+
+    def _after_evaluation(self, stage: _Stage, params: dict[str, Any], value: float) -> None:
+        """Update stage bookkeeping; in cascaded mode maybe move to the next stage.
+
+        Called identically while running and while replaying the journal, which is what
+        makes resume exact."""
+        stage.evaluations += 1
+        if stage.best_value is None or value > stage.best_value:
+            stage.best_value, stage.best_params = value, dict(params)
+        index = len(self.stages) - 1
+        last = index == len(self.stage_trees) - 1
+        if self.config.cascaded and not last and stage.evaluations % self.config.cascade_batch == 0:
+            improved = stage.batch_start_best is None or (stage.best_value or -math.inf) > stage.batch_start_best
+            if improved:
+                stage.batch_start_best = stage.best_value
+            else:
+                self._open_stage(index + 1)
+
+    # --- the loop -------------------------------------------------------------------
+    def _lock(self) -> None:
+        """Hold the run folder for this process: two tuners appending to one journal would
+        interleave their records. The lock goes with the process, even after kill -9."""
+        import fcntl
+
+        self._lock_file = open(self.out / ".lock", "w")
+        try:
+            fcntl.flock(self._lock_file, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            raise BebopError([Diagnostic(str(self.out), None, None,
+                                         "another bebop tune is running in this run folder")]) from None
+
+    def _setup(self, resume: bool) -> None:
+        self.out.mkdir(parents=True, exist_ok=True)
+        self._lock()
+        digest = tree_digest(self.tree)
+        if self.journal.exists() and not resume:
+            raise BebopError([Diagnostic(str(self.out), None, None,
+                                         "this run folder already has a journal: continue it with --resume, or choose another --out")])
+        if resume:
+            self.journal.repair_torn_tail()  # the unfinished evaluation's bytes go beside the journal
+        records = self.journal.read().records if resume else []
+        if resume and not records:
+            raise BebopError([Diagnostic(str(self.journal.path), None, None, "nothing to resume: no journal in this run folder")])
+        if records:
+            header = records[0]
+            if header.get("kind") != "header":
+                raise BebopError([Diagnostic(str(self.journal.path), 1, 1, "not a bebop journal (no header record)")])
+            if "design_start" not in header["config"]:
+                # Runs journaled before the defaults joined the initial design had uniform designs.
+                self.config = self.config.replace(design_start="random")
+            if header["tree_sha256"] != digest:
+                raise BebopError([Diagnostic(str(self.journal.path), 1, 1, "this run was started with a different tree; resume it with the run folder's tree.json")])
+            differs = sorted(k for k, v in header["config"].items()
+                             if k not in RESUMABLE_CHANGES and self.config.to_dict().get(k) != v)
+            if differs:
+                saved = differs
+                raise BebopError([Diagnostic(str(self.journal.path), 1, 1,
+                                             f"the configuration differs from the run's ({', '.join(sorted(saved))}); resume with the saved config.yaml")])
+        else:
+            self.folder.write_tree(self.tree)
+            self.journal.append({"kind": "header", "format": "bebop-journal", "version": 1,
+                                 "tree_sha256": digest, "config": self.config.to_dict(),
+                                 "parameters": self.space.names})
+        save_config(self.config, self.out / "config.yaml")
+        self._open_stage(0)
+        for record in records[1:]:
+            self._replay(record)
+
+    def _replay(self, record: dict[str, Any]) -> None:
+        stage = self.stages[-1]
+        if record["stage"] != len(self.stages) - 1:
+            raise BebopError([Diagnostic(str(self.journal.path), None, None, "the journal's stages do not follow the configuration; it cannot be resumed")])
+        stage.optimizer.replay(record["params"], record["value"])
+        self._record_outcome(stage, record)
+
+    def _record_outcome(self, stage: _Stage, record: dict[str, Any]) -> None:
+        s = self.state
+        s.evaluations += 1
+        s.steps = record["cum_steps"]
+        s.elapsed = record["elapsed"]
+        final_stage = len(self.stages) == len(self.stage_trees)
+        if final_stage and (s.best_value is None or record["value"] > s.best_value):
+            s.best_value = record["value"]
+            s.best_values = self._full_values(record["params"])
+        if record.get("validation"):
+            s.best_validation = record["validation"]
+            if s.steps_to_solved is None and record["validation"]["success_rate"] >= SOLVED:
+                s.steps_to_solved = s.steps
+        s.curve.add(record)
+        self._after_evaluation(stage, record["params"], record["value"])
+
+    def _done(self) -> str | None:
+        c, s = self.config, self.state
+        if c.budget_steps is not None and s.steps >= c.budget_steps:
+            return f"step budget reached ({s.steps} ≥ {c.budget_steps})"
+        if c.budget_evals is not None and s.evaluations >= c.budget_evals:
+            return f"evaluation budget reached ({s.evaluations})"
+        if c.budget_seconds is not None and s.elapsed >= c.budget_seconds:
+            return f"time budget reached ({s.elapsed:.0f} s)"
+        if c.stop_success is not None and s.best_validation and s.best_validation["success_rate"] >= c.stop_success:
+            return f"validation success {s.best_validation['success_rate']:.0%} ≥ {c.stop_success:.0%}"
+        return None
+
+    def run(self, resume: bool = False) -> dict[str, Any]:
+        try:
+            self._setup(resume)
+        except BaseException:
+            if self._lock_file is not None:
+                self._lock_file.close()
+            raise
+        started = time.monotonic() - self.state.elapsed
+        reason = self._done()
+        try:
+            while reason is None:
+                index = len(self.stages) - 1
+                stage = self.stages[-1]
+                clock = time.perf_counter()
+                params = stage.optimizer.suggest()
+                suggest_seconds = time.perf_counter() - clock
+                values = self._full_values(params)
+                episodes = evaluate_training(lambda seeds: self.executor.play(index, values, seeds),
+                                             self.strategy, stage.best_value, batch=self.executor.workers)
+                value = score(episodes)
+                stage.optimizer.observe(params, value)
+                clock = time.perf_counter()
+                validation = None
+                final_stage = index == len(self.stage_trees) - 1
+                if final_stage and (self.state.best_value is None or value > self.state.best_value):
+                    played = self.executor.play(index, values, self.strategy.validation_seeds())
+                    validation = dict(summarize(played), seeds=[
+                        {"seed": e.seed, "success": e.success, "reward": e.dense_reward, "steps": e.steps,
+                         "status": e.status, "fault": e.fault} for e in played])
+                validation_seconds = time.perf_counter() - clock
+                steps = sum(e.steps for e in episodes)
+                record = {
+                    "kind": "evaluation", "index": self.state.evaluations, "stage": index,
+                    "params": params, "value": value, "steps": steps,
+                    "cum_steps": self.state.steps + steps, "validation": validation,
+                    "episodes": [e.to_json() for e in episodes],
+                    "elapsed": time.monotonic() - started,
+                    "seconds": {"suggest": round(suggest_seconds, 4), "validation": round(validation_seconds, 4)},
+                }
+                with _signals_held():  # the journal and the summary must count the same evaluations
+                    self.journal.append(record)
+                    self._record_outcome(stage, record)
+                self.folder.write_curve(self.state.curve.rows)
+                if validation is not None:
+                    self._write_best()
+                self.progress(dict(record, best_value=self.state.best_value, best_validation=self.state.best_validation))
+                reason = self._done()
+        finally:
+            self.write_outputs(reason or "interrupted")
+            self._lock_file.close()  # releases the run folder
+        return self.summary(reason)
+
+    # --- outputs --------------------------------------------------------------------
+    def summary(self, reason: str | None) -> dict[str, Any]:
+        s = self.state
+        return {
+            "stopped": reason,
+            "evaluations": s.evaluations,
+            "training_steps": s.steps,
+            "wall_seconds": round(s.elapsed, 3),
+            "best_training_reward": s.best_value,
+            "best_validation": s.best_validation,
+            "steps_to_95": s.steps_to_solved,
+            "solved": s.steps_to_solved is not None,
+            "best_params": s.best_values,
+        }
+
+    def _write_best(self) -> None:
+        if self.state.best_values:
+            self.folder.write_best(self.tree, self.state.best_values)
+
+    def write_outputs(self, reason: str) -> None:
+        """Every convenience file of the folder, from the state (after each run and on stop)."""
+        rows = self.state.curve.rows
+        if not rows:
+            return
+        self._write_best()
+        self.folder.write_curve(rows)
+        self.folder.write_summary(self.summary(reason))
+        self.folder.write_curve_plot(rows, title=self.tree.get("task", ""))
+
+
+@contextmanager
+def _signals_held():
+    """Hold Ctrl-C and SIGTERM for the duration of the block, then deliver them.
+
+    An interrupt between writing a journal record and counting it would leave a summary one
+    evaluation short of the journal; held, the signal arrives just after, with its usual effect
+    (including none, when it is ignored).
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield  # signal handlers can only be set (and only run) in the main thread
+        return
+    held: list[int] = []
+    previous = {sig: signal.signal(sig, lambda signum, frame: held.append(signum)) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler if handler is not None else signal.SIG_DFL)
+        for sig in dict.fromkeys(held):
+            signal.raise_signal(sig)
