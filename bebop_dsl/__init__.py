@@ -37,14 +37,19 @@ _EXPORTS = {
     "Categorical": "bebop_dsl.optimizer.space",
     "make_backend": "bebop_dsl.backends.registry",
     "register_backend": "bebop_dsl.backends.registry",
-    "BackendSpec": "bebop_dsl.backends.registry",
+    "BackendSpec": "bebop_dsl.backends.protocol",
 }
 _RENAMED = {"register_backend": "register"}
 
-__all__ = ["compile_files", "check_files", *_EXPORTS]
+__all__ = [
+    "compile_files", "check_files", "BebopError", "load_tree", "dump_tree", "Policy", "EpisodeResult",
+    "ParameterValues", "Tuner", "TuneConfig", "Optimizer", "SearchSpace", "Real", "Integer", "Ordinal",
+    "Categorical", "make_backend", "register_backend", "BackendSpec",
+]
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
-    from bebop_dsl.backends.registry import BackendSpec, make_backend
+    from bebop_dsl.backends.protocol import BackendSpec
+    from bebop_dsl.backends.registry import make_backend
     from bebop_dsl.backends.registry import register as register_backend
     from bebop_dsl.errors import BebopError
     from bebop_dsl.optimizer.optimizer import Optimizer

@@ -6,9 +6,9 @@
 Built in: ``robosuite`` (MuJoCo, MAPLE's primitives) and ``toy`` (a pure-numpy world for
 fast tests). Other packages add backends through the ``bebop.backends`` entry point.
 """
-from bebop_dsl.backends.protocol import Backend, BackendConfigError, PrimitiveResult
+from bebop_dsl.backends.protocol import Backend, BackendConfigError, BackendSpec, PrimitiveResult
 from bebop_dsl.backends.registry import (
-    BackendSpec, backend_class, check_config, config_problems, make_backend, names, register, spec,
+    backend_class, check_config, config_problems, make_backend, names, register, spec,
 )
 
 __all__ = [

@@ -97,3 +97,26 @@ class Backend(Protocol):
     def close(self) -> None:
         """Release the simulator."""
         ...
+
+
+@dataclass(frozen=True)
+class BackendSpec:
+    """How to check settings for, and load, one backend.
+
+    Parameters
+    ----------
+    name : str
+        What a domain's ``backend NAME`` line (and a tree's ``backend`` key) says.
+    check_config : callable
+        ``check_config(env, objects)`` raises :class:`BackendConfigError` for an env setting or
+        object binding the backend does not have. It must not start a simulator.
+    load : callable
+        ``load()`` returns the backend class; ``cls(env, objects)`` starts one world.
+    can_render : bool
+        Whether ``cls(env, objects, render=True)`` records offscreen frames (videos).
+    """
+
+    name: str
+    check_config: Callable[[dict, dict], None]
+    load: Callable[[], type]
+    can_render: bool = False

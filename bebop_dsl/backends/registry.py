@@ -12,36 +12,12 @@ where ``SPEC`` is a :class:`BackendSpec`. Code can also call :func:`register` di
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from importlib import metadata
 from typing import Callable
 
-from bebop_dsl.backends.protocol import Backend, BackendConfigError
+from bebop_dsl.backends.protocol import Backend, BackendConfigError, BackendSpec
 
 ENTRY_POINT_GROUP = "bebop.backends"
-
-
-@dataclass(frozen=True)
-class BackendSpec:
-    """How to check settings for, and load, one backend.
-
-    Parameters
-    ----------
-    name : str
-        What a domain's ``backend NAME`` line (and a tree's ``backend`` key) says.
-    check_config : callable
-        ``check_config(env, objects)`` raises :class:`BackendConfigError` for an env setting or
-        object binding the backend does not have. It must not start a simulator.
-    load : callable
-        ``load()`` returns the backend class; ``cls(env, objects)`` starts one world.
-    can_render : bool
-        Whether ``cls(env, objects, render=True)`` records offscreen frames (videos).
-    """
-
-    name: str
-    check_config: Callable[[dict, dict], None]
-    load: Callable[[], type]
-    can_render: bool = False
 
 
 def _toy_spec() -> BackendSpec:

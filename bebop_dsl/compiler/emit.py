@@ -7,7 +7,6 @@ behavior name and a per-name counter, keys sorted, two-space indent, floats as P
 from __future__ import annotations
 
 import hashlib
-import json
 
 from bebop_dsl.compiler import model as m
 from bebop_dsl.compiler.model import NONE_FRAME, env_settings, literal_value, object_bindings, plain

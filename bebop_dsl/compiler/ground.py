@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from bebop_dsl.compiler import model as m
-from bebop_dsl.compiler.model import NONE_FRAME, bind_term_args, literal_value
+from bebop_dsl.compiler.model import bind_term_args, literal_value
 
 
 

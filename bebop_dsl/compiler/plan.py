@@ -21,8 +21,8 @@ from dataclasses import dataclass, field
 
 from bebop_dsl.errors import BebopError, Diagnostic
 from bebop_dsl.compiler import model as m
-from bebop_dsl.compiler.ground import NONE_FRAME, Fact, GroundBehavior, make_fact, normalize
-from bebop_dsl.compiler.model import bind_term_args, literal_value
+from bebop_dsl.compiler.ground import Fact, GroundBehavior, make_fact, normalize
+from bebop_dsl.compiler.model import NONE_FRAME, bind_term_args, literal_value
 
 MAX_TICKS = 100
 MAX_DEPTH = 100

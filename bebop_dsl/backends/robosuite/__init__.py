@@ -4,7 +4,7 @@ Only :data:`SPEC` lives here. Settings are checked by :mod:`.config`, which neve
 MuJoCo, so ``bebop compile`` stays fast; the simulator is imported when the backend class is
 loaded (:mod:`.backend`).
 """
-from bebop_dsl.backends.registry import BackendSpec
+from bebop_dsl.backends.protocol import BackendSpec
 from bebop_dsl.backends.robosuite.config import check_config
 
 

@@ -1,0 +1,184 @@
+"""Checks on a parsed task against its (checked) domain: env block, objects, goals,
+affordances, overrides, and the backend's view of the env settings and bindings."""
+from __future__ import annotations
+
+from typing import Callable, Iterable, Optional
+
+from bebop_dsl.compiler import model as m
+from bebop_dsl.compiler.check.checker import (
+    Checker, _components, _known_names, _pos_of, assignable, describe, param_type,
+)
+
+def domain_tags(domain: m.Domain) -> set[str]:
+    tags = set()
+    for b in domain.behaviors:
+        for a in b.args:
+            tags.update(a.tags)
+    return tags
+
+
+def resolve_param(domain: m.Domain, behavior: m.BehaviorDecl, name: str) -> m.ParamDecl | None:
+    """The parameter ``name`` of a behavior as it runs (an alias's own, else its target's)."""
+    own = next((p for p in behavior.params if p.name == name), None)
+    if own is not None or behavior.kind != "alias":
+        return own
+    target = domain.behavior(behavior.target.name)
+    return next((p for p in target.params if p.name == name), None) if target else None
+
+
+def check_task(task: m.Task, source: str, domain: m.Domain, check_env: EnvCheck | None = None) -> None:
+    """Raise BebopError listing every problem in the task (the domain is already checked).
+
+    With ``check_env`` the backend's view of the env block and bindings is asked too."""
+    c = Checker(task.path, source)
+    if task.domain is not None and task.domain != domain.name:
+        c.report(task.pos, f"task is written for domain `{task.domain}`, but the domain file is `{domain.name}`")
+    if task.env is None:
+        c.report(task.pos, "the task needs an `env NAME { ... }` block")
+    else:
+        check_env_block(c, task.env)
+    c.check_unique(task.objects, "object")
+    known_tags = domain_tags(domain)
+    scope = {m.NONE_FRAME: "frame"}
+    for obj in task.objects:
+        if obj.name == m.NONE_FRAME:
+            c.report(obj.pos, "`none` is the built-in task origin frame and cannot be an object name")
+            continue
+        for tag in obj.tags:
+            if tag not in known_tags:
+                c.report(obj.pos, f"unknown tag `{tag}` on `{obj.name}` (the domain uses: "
+                                  f"{', '.join(sorted(known_tags)) or 'no tags'})")
+        scope[obj.name] = "object"
+    if not task.goals:
+        c.report(task.pos, "the task needs at least one `goal`")
+    for g in task.goals:
+        check_goal(c, g, domain, scope)
+    for term in task.initially:
+        check_term_in_task(c, term, domain, scope, "initial fact")
+    for aff in task.affordances:
+        if domain.primitive(aff.primitive) is None:
+            c.report(aff.pos, f"unknown primitive `{aff.primitive}`" + _known_names(domain.primitives))
+        if aff.center is not None:
+            t = c.expr_type(aff.center, scope, domain)
+            if t is not None and t != "vec3":
+                c.report(_pos_of(aff.center), f"an affordance centre must be a vec3, got {describe(t)}")
+            th = m.literal_value(aff.threshold)
+            if th is None or isinstance(th, (bool, str)):
+                c.report(_pos_of(aff.threshold), "an affordance threshold must be a number or a vec3 literal")
+            elif min(th if isinstance(th, tuple) else (th,)) < 0:
+                c.report(_pos_of(aff.threshold), "an affordance threshold must not be negative")
+    never = {a.primitive: a for a in task.affordances if a.center is None}
+    for a in task.affordances:
+        if a.center is not None and a.primitive in never:
+            c.report(never[a.primitive].pos, f"`affordance {a.primitive} none` conflicts with the region "
+                                             f"on line {a.pos.line}")
+    for ov in task.overrides:
+        b = domain.behavior(ov.behavior)
+        cond = domain.condition(ov.behavior) if b is None else None
+        if b is None and cond is None:
+            c.report(ov.pos, f"unknown action or condition `{ov.behavior}`"
+                     + _known_names(list(domain.behaviors) + list(domain.conditions)))
+            continue
+        if cond is not None:  # a condition's learnable parameter (Door's handle threshold)
+            p = next((q for q in cond.params if q.name == ov.param), None)
+        else:
+            p = resolve_param(domain, b, ov.param)
+        if p is None:
+            c.report(ov.pos, f"`{ov.behavior}` has no parameter `{ov.param}`")
+            continue
+        if not p.learnable or p.kind not in ("real", "int", "vec3"):
+            c.report(ov.pos, f"`{ov.behavior}.{ov.param}` is not a learnable range; only real, int and "
+                             "vec3 parameters can be overridden")
+            continue
+        if ov.fixed is not None:
+            # a fixed value must lie in the declared range, like a default
+            c.check_range(f"{ov.behavior}.{ov.param}", p.kind, p.low, p.high, ov.fixed, None, "fixed value")
+            continue
+        c.check_range(f"{ov.behavior}.{ov.param}", p.kind, ov.low, ov.high, ov.default, ov.std)
+    if task.env is not None and check_env is not None and not c.diagnostics:
+        check_backend_config(c, task, domain, check_env)
+    c.raise_if_any()
+
+
+EnvCheck = Callable[[str, dict, dict], Iterable[tuple[Optional[str], str]]]
+"""``check_env(backend, env, objects)`` returns the problems a backend finds with a task's env
+settings and object bindings, as (key, message) pairs: key ``"env.<setting>"``,
+``"objects.<name>"``, ``"backend"`` or None. The compiler knows no backend; the caller (the
+command line, :func:`bebop_dsl.compile_files`) passes the registry's check."""
+
+
+def check_backend_config(c: Checker, task: m.Task, domain: m.Domain, check_env: EnvCheck) -> None:
+    """Ask the backend whether it has the env settings and object bindings the task names, so
+    a misspelt key or a value of the wrong kind is reported at its line, not when a run starts."""
+    for key, message in check_env(domain.backend or domain.name, m.env_settings(task), m.object_bindings(task)):
+        section, _, name = (key or "").partition(".")
+        pos = task.env.pos
+        if section == "env":
+            pos = next((e.pos for e in task.env.entries if e.key == name), task.env.pos)
+        elif section == "objects":
+            pos = next((o.pos for o in task.objects if o.name == name), task.pos)
+        c.report(pos, message)
+
+
+def check_env_block(c: Checker, env: m.EnvDecl) -> None:
+    seen = {}
+    for e in env.entries:
+        if e.key in seen:
+            c.report(e.pos, f"duplicate env key `{e.key}` (first on line {seen[e.key].line})")
+        seen[e.key] = e.pos
+        if e.key == "name":
+            c.report(e.pos, "the env name is given after `env`, not as a key")
+        for v in (e.value, e.high):
+            if v is not None and m.literal_value(v) is None:
+                c.report(_pos_of(v), f"env value of `{e.key}` must be a number, string, bool or vec3 literal")
+        if e.high is not None:
+            lo, hi = m.literal_value(e.value), m.literal_value(e.high)
+            if isinstance(lo, tuple) and isinstance(hi, tuple):
+                for axis, (a, b) in _components(lo, hi):
+                    if a > b:
+                        c.report(e.pos, f"min > max in env `{e.key}{axis}`: {a:g} > {b:g}")
+                        break
+    for required in ("horizon", "origin"):
+        if required not in seen:
+            c.report(env.pos, f"env `{env.name}` needs `{required}`")
+    horizon = next((e for e in env.entries if e.key == "horizon"), None)
+    if horizon is not None:
+        h = m.literal_value(horizon.value)
+        if isinstance(h, bool) or not isinstance(h, int) or h < 1 or horizon.high is not None:
+            c.report(_pos_of(horizon.value), "env `horizon` must be a positive whole number of atomic steps")
+    origin = next((e for e in env.entries if e.key == "origin"), None)
+    if origin is not None and not isinstance(m.literal_value(origin.value), tuple):
+        c.report(origin.pos, "env `origin` must be a vec3 (world position of the frame `none`)")
+
+
+def check_term_in_task(c: Checker, term: m.Term, domain: m.Domain, scope, what: str = "goal") -> None:
+    """Goal and initial facts: arguments must be task objects, `none` or literals."""
+    c.check_term(term, domain, scope, literal_only=what)
+
+
+def check_goal(c: Checker, goal: m.GoalDecl, domain: m.Domain, scope) -> None:
+    check_term_in_task(c, goal.term, domain, scope)
+    cond = domain.condition(goal.term.name)
+    if cond is None:
+        return
+    params = {p.name: p for p in cond.params}
+    seen = set()
+    for s in goal.settings:
+        if s.name in seen:
+            c.report(s.pos, f"setting `{s.name}` given twice")
+        seen.add(s.name)
+        p = params.get(s.name)
+        if p is None:
+            c.report(s.pos, f"`{cond.name}` has no parameter `{s.name}`" +
+                     (f" (parameters: {', '.join(params)})" if params else ""))
+            continue
+        v = m.literal_value(s.value)
+        t = c.expr_type(s.value, {}, None) if v is not None else None
+        if v is None:
+            c.report(_pos_of(s.value), f"setting `{s.name}` must be a literal value")
+        elif not assignable(t, param_type(p) if p.kind not in ("real", "int") else "float"):
+            c.report(_pos_of(s.value), f"type mismatch: `{s.name}` is {describe(param_type(p))}, got {describe(t)}")
+        elif p.learnable and p.low is not None and isinstance(v, (int, float)):
+            lo, hi = m.literal_value(p.low), m.literal_value(p.high)
+            if isinstance(lo, (int, float)) and not lo <= v <= hi:
+                c.report(_pos_of(s.value), f"`{s.name}` = {v:g} is outside its bounds {lo:g} .. {hi:g}")

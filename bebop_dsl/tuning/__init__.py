@@ -1,0 +1,9 @@
+"""Tuning a tree's parameters: the tuner and everything it runs on.
+
+- :mod:`.tuner`: the loop (suggest, evaluate, observe, validate, journal) and resume;
+- :mod:`.evaluation`: how one parameter set is scored (adaptive episodes, validation);
+- :mod:`.executor`: where episodes run (this process, worker processes, Ray);
+- :mod:`.cascade`: the subtrees of cascaded learning;
+- :mod:`.config`: the settings (one frozen :class:`~.config.TuneConfig`);
+- :mod:`.journal` and :mod:`.run_folder`: what a run writes, and reading it back.
+"""
