@@ -1,6 +1,6 @@
 import pytest
 
-from compiler_helpers import ROOT
+from tests.support.paths import ROOT
 
 
 @pytest.fixture

@@ -270,6 +270,7 @@ class Domain:
     behaviors: tuple[BehaviorDecl, ...]
     path: str = field(default="", compare=False)
     pos: Pos = _pos()
+    backend_pos: Pos = _pos()  # of the backend's name on its `backend` line
 
     def condition(self, name: str) -> ConditionDecl | None:
         return next((c for c in self.conditions if c.name == name), None)

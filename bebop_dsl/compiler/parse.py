@@ -307,7 +307,7 @@ class _Builder(Transformer):
         return self._behavior("alias", c, target)
 
     def r_backend(self, c, pos):
-        return ("backend", str(c[0]))
+        return ("backend", str(c[0]), _pos_of(c[0]))
 
     def r_start(self, c, pos):
         return c
@@ -447,17 +447,18 @@ def parse_domain(text: str, path: str = "<domain>") -> m.Domain:
     """Parse a domain file's text. Raises BebopError on syntax errors (not on meaning)."""
     c = _parse("domain", text, path)
     name_token, rest = c[0], c[1:]
-    backend = None
+    backend, backend_pos = None, m.NOPOS
     if rest and isinstance(rest[0], tuple) and rest[0][0] == "backend":
-        backend = rest[0][1]
+        _, backend, backend_pos = rest[0]
         rest = rest[1:]
-    return _domain(name_token, backend, rest, path)
+    return _domain(name_token, backend, backend_pos, rest, path)
 
 
-def _domain(name_token, backend, rest, path) -> m.Domain:
+def _domain(name_token, backend, backend_pos, rest, path) -> m.Domain:
     return m.Domain(
         name=str(name_token),
         backend=backend,
+        backend_pos=backend_pos,
         primitives=tuple(x for x in rest if isinstance(x, m.PrimitiveDecl)),
         observables=tuple(x for x in rest if isinstance(x, m.ObservableDecl)),
         conditions=tuple(x for x in rest if isinstance(x, m.ConditionDecl)),

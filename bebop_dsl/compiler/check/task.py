@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Callable, Iterable, Optional
 
 from bebop_dsl.compiler import model as m
+from bebop_dsl.errors import BebopError, Diagnostic
 from bebop_dsl.compiler.check.checker import (
     Checker, _components, _known_names, _pos_of, assignable, describe, param_type,
 )
@@ -109,8 +110,12 @@ command line, :func:`bebop_dsl.compile_files`) passes the registry's check."""
 
 def check_backend_config(c: Checker, task: m.Task, domain: m.Domain, check_env: EnvCheck) -> None:
     """Ask the backend whether it has the env settings and object bindings the task names, so
-    a misspelt key or a value of the wrong kind is reported at its line, not when a run starts."""
+    a misspelt key or a value of the wrong kind is reported at its line, not when a run starts.
+    An unknown backend is the domain file's mistake and is reported there."""
     for key, message in check_env(domain.backend or domain.name, m.env_settings(task), m.object_bindings(task)):
+        if key == "backend":
+            where = domain.backend_pos if domain.backend else domain.pos
+            raise BebopError([Diagnostic(domain.path, where.line or None, where.col or None, message)])
         section, _, name = (key or "").partition(".")
         pos = task.env.pos
         if section == "env":

@@ -3,7 +3,7 @@ import pytest
 
 from bebop_dsl.compiler import Sources, load
 from bebop_dsl.errors import BebopError
-from compiler_helpers import SMALL_DOMAIN, errors_of, task
+from tests.support.compiler import SMALL_DOMAIN, errors_of, task
 
 pytestmark = pytest.mark.usefixtures("in_repo_root")
 

@@ -2,15 +2,14 @@
 import copy
 import json
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import pytest
 
 from bebop_dsl.interop.btcpp import (
     BTCPPFormatError, decode, encode, export_btcpp, import_btcpp, node_type, read_btcpp_values,
 )
+from tests.support.paths import FIXTURES
 
-FIXTURES = Path(__file__).parent / "fixtures"
 
 
 def load(name):

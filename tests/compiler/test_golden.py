@@ -6,7 +6,8 @@ import pytest
 from bebop_dsl.compiler import compile_files, compile_to_text
 from bebop_dsl.treefile import validate_tree
 
-from compiler_helpers import ROOT, TASKS
+from tests.support.compiler import TASKS
+from tests.support.paths import ROOT
 
 pytestmark = pytest.mark.usefixtures("in_repo_root")
 

@@ -7,7 +7,8 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 from bebop_dsl.compiler import Sources, compile_texts
 from bebop_dsl.errors import BebopError
 from bebop_dsl.treefile import validate_tree
-from compiler_helpers import ROOT, TASKS as ALL_TASKS
+from tests.support.compiler import TASKS as ALL_TASKS
+from tests.support.paths import ROOT
 
 pytestmark = pytest.mark.usefixtures("in_repo_root")
 

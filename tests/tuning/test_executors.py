@@ -8,8 +8,8 @@ from bebop_dsl.tuning.config import TuneConfig
 from bebop_dsl.tuning.executor import ProcessExecutor, RayExecutor, SerialExecutor
 from bebop_dsl.tuning.journal import Journal
 from bebop_dsl.tuning.tuner import Tuner
+from tests.support.paths import FIXTURES
 
-FIXTURES = Path(__file__).parent / "fixtures"
 
 
 def toy_tree():

@@ -7,7 +7,7 @@ import sys
 from click.testing import CliRunner
 
 from bebop_dsl.cli import cli
-from compiler_helpers import ROOT
+from tests.support.paths import ROOT
 
 pytestmark = pytest.mark.usefixtures("in_repo_root")
 

@@ -8,7 +8,7 @@ the toy backend, the adaptive evaluation rule, `summarize`, `tuned_tree`, `plot_
 a crude search in place of Bayesian optimization: a few random draws, then Gaussian steps
 around the best so far. The records are therefore real episodes, only the proposals differ.
 
-    python -m tests.report_toy_run OUT_DIR [--evaluations 40] [--no-validation] [--task NAME]
+    python -m tests.support.toy_run OUT_DIR [--evaluations 40] [--no-validation] [--task NAME]
 """
 from __future__ import annotations
 
@@ -28,8 +28,9 @@ from bebop_dsl.tuning.journal import Journal
 from bebop_dsl.runtime.policy import summarize
 from bebop_dsl.tuning.run_folder import SOLVED, plot_curve, tuned_tree
 from bebop_dsl.tuning.tuner import tree_digest
+from tests.support.paths import FIXTURES
 
-FIXTURE = Path(__file__).parent / "fixtures" / "toy_lift.json"
+FIXTURE = FIXTURES / "toy_lift.json"
 CURVE_COLUMNS = ["evaluation", "stage", "cum_steps", "value", "best_value",
                  "validation_success", "validation_reward", "elapsed"]
 

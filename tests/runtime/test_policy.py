@@ -1,13 +1,12 @@
 """The policy's tick semantics and episode accounting, on the pure-numpy toy backend."""
 import json
-from pathlib import Path
 
 import pytest
 
 from bebop_dsl.backends.toy import ToyBackend
 from bebop_dsl.runtime.policy import FAILURE_PENALTY, Policy
+from tests.support.paths import FIXTURES, GOLDEN
 
-FIXTURES = Path(__file__).parent / "fixtures"
 
 
 @pytest.fixture
@@ -81,7 +80,7 @@ def test_a_goal_that_comes_true_mid_primitive_stops_it(policy):
 def test_an_action_is_guarded_by_the_fallback_conditions_left_of_it():
     from bebop_dsl.runtime.policy import guards
 
-    tree = json.loads((Path(__file__).parent / "golden" / "door.json").read_text())
+    tree = json.loads((GOLDEN / "door.json").read_text())
     door_open = tree["root"]["children"][0]["check"]
     handle_turned = tree["root"]["children"][1]["children"][0]["children"][0]["check"]
     assert guards(tree["root"]) == {"n6": [door_open, handle_turned], "n7": [door_open, handle_turned], "n8": [door_open]}

@@ -14,9 +14,8 @@ from bebop_dsl.tuning.config import TuneConfig
 from bebop_dsl.tuning.journal import Journal
 from bebop_dsl.optimizer.space import SearchSpace
 from bebop_dsl.tuning.tuner import Tuner
+from tests.support.paths import FIXTURES, ROOT
 
-FIXTURES = Path(__file__).parent / "fixtures"
-ROOT = Path(__file__).parent.parent
 
 
 def toy_tree():
@@ -114,6 +113,8 @@ SCRIPT = """
 import json, sys
 from bebop_dsl.tuning.config import TuneConfig
 from bebop_dsl.tuning.tuner import Tuner
+from tests.support.paths import FIXTURES, ROOT
+from tests.support.paths import ROOT, FIXTURES
 tree = json.load(open(sys.argv[1]))
 cfg = TuneConfig(budget_evals=int(sys.argv[3]), validation_episodes=4, stop_success=None, n_initial=8)
 Tuner(tree, sys.argv[2], cfg).run(resume=sys.argv[4] == "resume")

@@ -6,7 +6,6 @@ TCP, so these tests ask what Groot2 would ask and check what it would display.
 import json
 import socket
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import pytest
 
@@ -17,8 +16,8 @@ if not bt.GROOT2_AVAILABLE:
 from bebop_dsl.interop.btcpp_runner import publish_groot2, run_with_groot  # noqa: E402
 from bebop_dsl.interop.groot2_client import FAILURE, IDLE, Groot2Client  # noqa: E402
 from bebop_dsl.runtime.policy import Policy  # noqa: E402
+from tests.support.paths import FIXTURES
 
-FIXTURES = Path(__file__).parent / "fixtures"
 
 
 def free_port_pair() -> int:

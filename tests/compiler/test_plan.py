@@ -4,7 +4,7 @@ import pytest
 from bebop_dsl.compiler import Sources, load
 from bebop_dsl.compiler.plan import plan
 from bebop_dsl.compiler.trim import trim
-from compiler_helpers import SMALL_DOMAIN, compile_small, errors_of, shape, task
+from tests.support.compiler import SMALL_DOMAIN, compile_small, errors_of, shape, task
 
 pytestmark = pytest.mark.usefixtures("in_repo_root")
 

@@ -3,13 +3,12 @@ import copy
 import json
 import re
 import shutil
-from pathlib import Path
 
 import pytest
 
 from bebop_dsl.interop.render import RenderError, render_dot, render_tree, tree_to_dot
+from tests.support.paths import FIXTURES
 
-FIXTURES = Path(__file__).parent / "fixtures"
 HAS_DOT = shutil.which("dot") is not None
 needs_dot = pytest.mark.skipif(not HAS_DOT, reason="Graphviz `dot` not installed (apt-get install graphviz)")
 

@@ -5,7 +5,8 @@ from bebop_dsl.compiler import model as m
 from bebop_dsl.compiler.format import format_domain, format_task
 from bebop_dsl.compiler.parse import parse_domain, parse_task
 from bebop_dsl.errors import BebopError
-from compiler_helpers import ROOT, TASKS
+from tests.support.compiler import TASKS
+from tests.support.paths import ROOT
 
 pytestmark = pytest.mark.usefixtures("in_repo_root")
 

@@ -1,10 +1,7 @@
 """Small test domains and helpers shared by the compiler tests."""
-from pathlib import Path
-
 from bebop_dsl.compiler import Sources, compile_texts
 from bebop_dsl.errors import BebopError
 
-ROOT = Path(__file__).resolve().parent.parent
 TASKS = ["lift", "door", "pnp", "wipe", "stack", "nut", "cleanup", "peg"]
 
 SMALL_DOMAIN = """\

@@ -10,7 +10,8 @@ import pytest
 from bebop_dsl.errors import BebopError
 from bebop_dsl.interop.report import _inline_svg, collect_run, render_report, write_report
 from bebop_dsl.tuning.run_folder import SOLVED, RunFolder, curve_rows
-from tests.report_toy_run import make_toy_run
+from tests.support.toy_run import make_toy_run
+from tests.support.paths import FIXTURES
 
 HAS_DOT = shutil.which("dot") is not None
 SECTIONS = ("summary", "curve", "tree", "parameters", "validation", "config")
@@ -219,7 +220,7 @@ def test_report_of_a_real_tuner_run(tmp_path):
     from bebop_dsl.tuning.config import TuneConfig
     from bebop_dsl.tuning.tuner import Tuner
 
-    tree = json.loads((Path(__file__).parent / "fixtures" / "toy_lift.json").read_text())
+    tree = json.loads((FIXTURES / "toy_lift.json").read_text())
     summary = Tuner(tree, tmp_path / "run", TuneConfig(budget_evals=6, budget_steps=None, search="random")).run()
     data = collect_run(tmp_path / "run")
     assert data["evaluations"] == summary["evaluations"] == 6

@@ -1,15 +1,14 @@
 """Tuning configuration files: validated, positioned errors, flags override, saved with the run."""
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 import yaml
 
 from bebop_dsl.errors import BebopError
 from bebop_dsl.tuning.config import TuneConfig, load_config, save_config
+from tests.support.paths import ROOT
 
-ROOT = Path(__file__).parent.parent
 
 
 def test_a_valid_file_overrides_the_defaults(tmp_path):

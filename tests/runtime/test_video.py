@@ -3,15 +3,14 @@ import json
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from bebop_dsl.runtime.video import OUTCOME_FRAMES, read_video
+from tests.support.paths import ROOT
 
 pytestmark = pytest.mark.sim
-ROOT = Path(__file__).parent.parent
 
 
 def test_a_lift_clip_has_one_frame_per_step_plus_the_outcome(tmp_path):

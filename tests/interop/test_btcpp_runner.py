@@ -7,7 +7,6 @@ success, fault, failed node and the list of primitive calls with their affordanc
 import copy
 import json
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import pytest
 
@@ -18,8 +17,8 @@ from bebop_dsl.interop.btcpp_runner import BTCPPPolicy, loadable_xml, run_episod
 from bebop_dsl.backends.protocol import PrimitiveResult  # noqa: E402
 from bebop_dsl.backends.toy import ToyBackend  # noqa: E402
 from bebop_dsl.runtime.policy import FAILURE_PENALTY, Policy  # noqa: E402
+from tests.support.paths import FIXTURES
 
-FIXTURES = Path(__file__).parent / "fixtures"
 SEEDS = range(6)
 
 GOOD_LIFT = {"grasp[0].offset": (0.0, 0.0, 0.0), "reach[0].offset": (0.0, 0.0, 0.1)}

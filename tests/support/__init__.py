@@ -1,0 +1,1 @@
+"""What several test packages share: paths, small compiler domains, a toy tuning run."""
