@@ -18,16 +18,14 @@ from __future__ import annotations
 
 import argparse
 import statistics
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from bebop_dsl.optimizer import Optimizer  # noqa: E402
-from bebop_dsl.optimizer.space import Real, SearchSpace  # noqa: E402
+from bebop_dsl.optimizer import Optimizer
+from bebop_dsl.optimizer.space import Real, SearchSpace
 
 
 def rough_reward(x: np.ndarray) -> float:

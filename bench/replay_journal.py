@@ -19,12 +19,10 @@ import math
 import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
 
-from bebop_dsl.tuning.journal import Journal  # noqa: E402
-from bebop_dsl.tuning.executor import SerialExecutor  # noqa: E402
-from bebop_dsl.optimizer.space import SearchSpace  # noqa: E402
+from bebop_dsl.tuning.journal import Journal
+from bebop_dsl.tuning.executor import SerialExecutor
+from bebop_dsl.optimizer.space import SearchSpace
 
 
 def sample(records: list[dict], n: int) -> list[dict]:

@@ -13,24 +13,22 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
+from bebop_dsl.optimizer.initial_design import default_n_initial
+from bebop_dsl.optimizer.space import SearchSpace
+from bebop_dsl.tuning.evaluation import EvaluationStrategy
+from bebop_dsl.tuning.journal import Journal
 
-from bebop_dsl.interop.report import read_journal  # noqa: E402  (read-only, tolerates a torn last line)
-from bebop_dsl.tuning.evaluation import EvaluationStrategy  # noqa: E402
-from bebop_dsl.optimizer.initial_design import default_n_initial  # noqa: E402
-from bebop_dsl.optimizer.space import SearchSpace  # noqa: E402
+ROOT = Path(__file__).resolve().parent.parent
 
 
 def breakdown(run_dir: Path) -> dict:
     """Split a run's training steps. A cascaded run's stages each start with their own initial
     design (10 x that subtree's D) and their own best, so both are counted per stage."""
-    header, *rest = read_journal(run_dir / "journal.jsonl")
-    records = [r for r in rest if r.get("kind") == "evaluation"]
-    config = header["config"]
+    journal = Journal(run_dir / "journal.jsonl").read()
+    records = journal.evaluations
+    config = journal.header["config"]
     space = SearchSpace.from_parameters(json.loads((run_dir / "tree.json").read_text(encoding="utf-8"))["parameters"])
     all_episodes = EvaluationStrategy.named(config["evaluation"]).max_episodes
     total = sum(r["steps"] for r in records)

@@ -96,7 +96,6 @@ def main(argv: list[str] | None = None) -> int:
 
     source = Path(args.source)
     if source.is_dir():
-        sys.path.insert(0, str(ROOT))  # run from a checkout without installing
         from bebop_dsl.interop.report import write_report
 
         report = write_report(source, source / "report.html")

@@ -1,4 +1,4 @@
-"""The backchaining planner (BeBOP paper §III-A, DESIGN.md §3).
+"""The backchaining planner (BeBOP paper §III-A; docs/method.md).
 
 The planner grows a behavior tree on a *symbolic* state (a set of facts):
 

@@ -126,10 +126,12 @@ class Optimizer:
     # -- ask / tell ------------------------------------------------------------------------------
     @property
     def n_observed(self) -> int:
+        """How many observations the optimizer has."""
         return len(self._y)
 
     @property
     def n_suggested(self) -> int:
+        """How many suggestions it has made (the index of the next one)."""
         return self._n_suggested
 
     def suggest(self, pending: Iterable[Mapping[str, Any]] = ()) -> dict:

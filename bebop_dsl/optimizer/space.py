@@ -337,6 +337,7 @@ class SearchSpace:
 
     @classmethod
     def from_dict(cls, d: Mapping[str, Any]) -> "SearchSpace":
+        """The space :meth:`to_dict` described."""
         return cls(dimension_from_dict(x) for x in d["dims"])
 
     def to_dict(self) -> dict:
@@ -357,6 +358,7 @@ class SearchSpace:
     # --- basic properties --------------------------------------------------------------------
     @property
     def names(self) -> list[str]:
+        """The dimensions' names, in order."""
         return [d.name for d in self.dims]
 
     def __len__(self) -> int:

@@ -30,6 +30,7 @@ class ParameterValues:
         self.values: dict[str, Any] = {n: s["default"] for n, s in self.specs.items()}
 
     def copy(self) -> "ParameterValues":
+        """An independent copy (the same specs, the current values)."""
         other = ParameterValues(self.specs.values())
         other.values = dict(self.values)
         return other
@@ -46,6 +47,7 @@ class ParameterValues:
         return np.array([float(self.values[m]) for m in members], dtype=float)
 
     def learnable(self) -> dict[str, Any]:
+        """The current values of the learnable parameters, by scalar name."""
         return {n: v for n, v in self.values.items() if self.specs[n].get("learnable", True)}
 
     def problem(self, name: str, value: Any) -> str | None:

@@ -2,7 +2,7 @@
 
 `Policy(tree)` builds a `py_trees` tree from tree.json whose condition nodes evaluate their
 check expressions and whose action nodes run backend primitives. `Policy.run_episode(seed)`
-plays one episode with the accounting of the paper (DESIGN.md §5):
+plays one episode with the accounting of the BeBOP paper (docs/method.md):
 
 - one primitive call per tick: an action that runs its primitive returns RUNNING, and the
   next tick asks the backend whether the primitive's own end condition holds;
@@ -62,6 +62,7 @@ class EpisodeResult:
     calls: list[PrimitiveCall] = field(default_factory=list)
 
     def to_json(self) -> dict:
+        """The episode as plain JSON (a journal record's episodes; calls as [node, primitive, steps, affordance])."""
         data = asdict(self)
         data["calls"] = [[c.node, c.primitive, c.steps, round(c.affordance, 6)] for c in self.calls]
         return data

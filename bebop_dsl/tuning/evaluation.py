@@ -1,6 +1,6 @@
 """How one parameter set is scored: adaptive training episodes and held-out validation.
 
-This is the paper's intensifier (DESIGN.md §5). Every parameter set is played on the same
+This is the paper's intensifier (docs/method.md). Every parameter set is played on the same
 training seeds (100, 101, ...) so their rewards compare fairly. After the first three
 episodes it keeps going only while it could still beat the best so far: it stops once its
 mean is below the best and z²·σ² < (best − mean)²·n, i.e. the best lies outside its 95 %

@@ -235,6 +235,12 @@ class Tuner:
         return None
 
     def run(self, resume: bool = False) -> dict[str, Any]:
+        """Tune until a budget or the success target stops the run; returns the summary.
+
+        With ``resume`` the run folder's journal is replayed first, and the run goes on exactly
+        as an uninterrupted one would. Ctrl-C (KeyboardInterrupt) writes the outputs and
+        propagates; no finished evaluation is lost.
+        """
         try:
             self._setup(resume)
         except BaseException:
@@ -288,6 +294,7 @@ class Tuner:
 
     # --- outputs --------------------------------------------------------------------
     def summary(self, reason: str | None) -> dict[str, Any]:
+        """What summary.json holds: why it stopped, totals, steps to 95 %, the best parameters."""
         s = self.state
         return {
             "stopped": reason,

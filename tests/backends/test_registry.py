@@ -2,7 +2,6 @@
 the ``bebop.backends`` entry point, and a clear error for a name nobody registered."""
 import subprocess
 import sys
-import textwrap
 
 import pytest
 

@@ -1,4 +1,4 @@
-"""The shipped tasks compile to the paper's reference trees (DESIGN.md §3)."""
+"""The shipped tasks compile to the paper's reference trees (docs/method.md)."""
 import json
 
 import pytest
