@@ -1,8 +1,11 @@
 """Summarize the benchmark run folders into bench/RESULTS.md and bench/learning_curves.png.
 
-Reads RUNS/<task>/<method>/rep<k>/{summary.json, curve.csv}. The table goes between the
-`<!-- reproduce:begin -->` / `<!-- reproduce:end -->` markers of RESULTS.md, so the other
-figures recorded there are kept.
+Reads RUNS/<task>/<folder>/rep<k>/{summary.json, curve.csv, journal.jsonl}. Each row is named
+`method@commit`, the commit of the code its runs ran on (the SNAPSHOTS map below), and says what the
+search read from the task file (its protocol, from the journal's config). The current rows go
+between the `<!-- reproduce:begin -->` / `<!-- reproduce:end -->` markers of RESULTS.md, the rows
+that newer ones replace between `<!-- reproduce-earlier:begin -->` / `<!-- reproduce-earlier:end -->`
+(the "Earlier results" appendix), so the other figures recorded there are kept.
 
     python bench/summarize.py [--runs runs/bench]
 """
@@ -19,36 +22,150 @@ import yaml
 
 ROOT = Path(__file__).resolve().parent.parent
 BEGIN, END = "<!-- reproduce:begin -->", "<!-- reproduce:end -->"
+EARLIER_BEGIN, EARLIER_END = "<!-- reproduce-earlier:begin -->", "<!-- reproduce-earlier:end -->"
 TASK_ORDER = ["lift", "pnp", "stack", "nut", "door", "cleanup", "peg", "wipe"]
+
+# Which code each run folder measured. Every run ran from a frozen snapshot of main (`git worktree
+# add --detach`), whose commit reproduce.py does not record, so it is listed here. Older runs were
+# kept in renamed folders (so that reproduce.py would not skip the task); the table names every
+# row by method@commit, never by its folder. "earlier" marks rows that newer rows of the same task
+# and method replace: they go to the "Earlier results" appendix. Add an entry for a new folder.
+# (task, folder): (method, snapshot commit, earlier); oldest first within a task and method.
+SNAPSHOTS: dict[tuple[str, str], tuple[str, str, bool]] = {
+    ("lift", "bebop"): ("bebop", "0007ff6", False),
+    ("lift", "trees-std"): ("trees-std", "0007ff6", False),
+    ("pnp", "bebop-session4"): ("bebop", "e4d5e02", True),
+    ("pnp", "bebop"): ("bebop", "8e1ab7a", False),
+    ("pnp", "trees-std-session4"): ("trees-std", "e4d5e02", True),
+    ("pnp", "trees-std"): ("trees-std", "8e1ab7a", False),
+    ("stack", "bebop-session3"): ("bebop", "f84424e", True),
+    ("stack", "bebop"): ("bebop", "08b7b7f", False),
+    ("stack", "bebop-cascaded"): ("bebop-cascaded", "8e1ab7a", False),
+    ("nut", "bebop"): ("bebop", "0007ff6", False),
+    ("nut", "bebop-cascaded-session4"): ("bebop-cascaded", "9b6b4ff", False),
+    ("nut", "bebop-uniform-session5"): ("bebop-uniform", "1661e46", False),
+    ("door", "bebop-session3"): ("bebop", "f84424e", True),
+    ("door", "bebop-session5"): ("bebop", "1c76864", True),
+    ("door", "bebop-session6"): ("bebop", "8e1ab7a", True),
+    ("door", "bebop"): ("bebop", "e43edef", False),
+    ("door", "bebop-cascaded-session4"): ("bebop-cascaded", "e4d5e02", False),
+    ("cleanup", "bebop-session5"): ("bebop", "1661e46", True),
+    ("cleanup", "bebop-session6"): ("bebop", "9d59023", True),
+    ("cleanup", "bebop-session7"): ("bebop", "dd37057", True),
+    ("cleanup", "bebop"): ("bebop", "08b7b7f", False),
+    ("cleanup", "bebop-uniform"): ("bebop-uniform", "08b7b7f", False),
+    ("peg", "bebop"): ("bebop", "0007ff6", False),
+    ("peg", "bebop-uniform-session5"): ("bebop-uniform", "1661e46", False),
+    ("wipe", "bebop"): ("bebop", "6a11ed6", False),
+}
+
+LEGEND = (
+    "Success = the environment's own test (its `_check_success`), on the 20 held-out validation seeds. "
+    "Protocol = what the search read from the task file. *defaults at point 0*: design point 0 is the "
+    "task file's default values, the rest of the 10·D design is uniform, so the row is not a "
+    "from-scratch result. *solved by point 0*: that many runs were solved by a point 0 itself, i.e. by "
+    "values written into the task file (for a cascaded stage after the first: the earlier stages' best "
+    "plus the task file's defaults for the rest), not found by the search. *from scratch (uniform "
+    "design)*: every design point uniform (`bebop-uniform`, and every run journaled before 9fb968a). "
+    "*cascaded*: subtree by subtree, each later stage with the earlier stages' best as its prior.")
+
+
+def _journal_config(run_dir: Path, fallback: dict) -> dict:
+    """The config the run was journaled with (its header); config.yaml if there is no journal."""
+    try:
+        with open(run_dir / "journal.jsonl", encoding="utf-8") as f:
+            return json.loads(f.readline())["config"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return fallback
 
 
 def load_runs(runs: Path) -> dict[tuple[str, str], list[dict]]:
     table: dict[tuple[str, str], list[dict]] = {}
     for summary_path in sorted(runs.glob("*/*/rep*/summary.json")):
         run_dir = summary_path.parent
-        task, method = run_dir.parent.parent.name, run_dir.parent.name
+        task, folder = run_dir.parent.parent.name, run_dir.parent.name
         summary = json.loads(summary_path.read_text())
         with open(run_dir / "curve.csv", newline="") as f:
             curve = [row for row in csv.DictReader(f)]
         config_path = run_dir / "config.yaml"
-        config = yaml.safe_load(config_path.read_text()) if config_path.exists() else {}
-        table.setdefault((task, method), []).append(
-            {"rep": run_dir.name, "summary": summary, "curve": curve, "budget": (config or {}).get("budget_steps")})
+        config = (yaml.safe_load(config_path.read_text()) if config_path.exists() else None) or {}
+        table.setdefault((task, folder), []).append(
+            {"rep": run_dir.name, "summary": summary, "curve": curve, "budget": config.get("budget_steps"),
+             "config": _journal_config(run_dir, config)})
     return table
+
+
+def label(task: str, folder: str) -> str:
+    """method@commit of a run folder (the folder's name, marked unknown, if SNAPSHOTS lacks it)."""
+    if (task, folder) not in SNAPSHOTS:
+        return f"{folder}@(commit not recorded)"
+    method, commit, _ = SNAPSHOTS[(task, folder)]
+    return f"{method}@{commit}"
+
+
+def is_earlier(task: str, folder: str) -> bool:
+    return SNAPSHOTS.get((task, folder), ("", "", False))[2]
+
+
+def _order(key: tuple[str, str]):
+    """Task order, then method, then the SNAPSHOTS order (oldest code first)."""
+    task, folder = key
+    method = SNAPSHOTS[key][0] if key in SNAPSHOTS else folder
+    index = list(SNAPSHOTS).index(key) if key in SNAPSHOTS else len(SNAPSHOTS)
+    return (TASK_ORDER.index(task) if task in TASK_ORDER else 99, method, index, folder)
+
+
+def _solved_at_stage_start(run: dict) -> int | None:
+    """The stage whose first evaluation (its design point 0) solved the run, if one did."""
+    steps = run["summary"]["steps_to_95"]
+    if steps is None:
+        return None
+    seen: set[str] = set()
+    for row in run["curve"]:
+        stage = row.get("stage") or "0"
+        first = stage not in seen
+        seen.add(stage)
+        if round(float(row["cum_steps"])) == steps:
+            return int(stage) if first else None
+    return None
+
+
+def protocol(runs: list[dict]) -> str:
+    """What the search read from the task file. A journal without design_start resumes with a
+    uniform design; a cascaded run's later stages start at the earlier best + the defaults."""
+    configs = [r["config"] for r in runs]
+    starts = {c.get("design_start", "random") for c in configs}
+    cascaded = any(c.get("cascaded") for c in configs)
+    if starts == {"defaults"}:
+        text = "cascaded; each stage's point 0 = earlier best + defaults" if cascaded else "defaults at point 0"
+        first_stage = 0
+    elif starts == {"random"}:
+        text = ("cascaded; first stage from scratch, later stages' point 0 = earlier best + defaults" if cascaded
+                else "from scratch (uniform design)")
+        first_stage = 1  # a uniform point 0 reads nothing from the task file
+    else:
+        return "mixed: " + ", ".join(sorted(starts))
+    stages = [_solved_at_stage_start(r) for r in runs]
+    at_zero = sum(1 for stage in stages if stage is not None and stage >= first_stage)
+    if at_zero:
+        where = "a stage's point 0" if cascaded else "design point 0"
+        text += f"; **{at_zero}/{len(runs)} solved by {where}**"
+    return text
 
 
 def _fmt_steps(value) -> str:
     return f"{value:,.0f}" if value is not None else "—"
 
 
-def table_markdown(table: dict[tuple[str, str], list[dict]]) -> str:
+def table_markdown(table: dict[tuple[str, str], list[dict]], earlier: bool = False) -> str:
+    """The current rows, or (earlier=True) the rows that newer ones replace."""
     lines = [
-        "| task | method | reps | solved | steps to 95 % (mean ± std, solved runs) | mean, unsolved at their budget (lower bound) | per run | final validation success | step budget | wall time per run |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| task | method@code | protocol | reps | solved | steps to 95 % (mean ± std, solved runs) | mean, unsolved at their budget (lower bound) | per run | final validation success | step budget | wall time per run |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    keys = sorted(table, key=lambda k: (TASK_ORDER.index(k[0]) if k[0] in TASK_ORDER else 99, k[1]))
-    for task, method in keys:
-        runs = table[(task, method)]
+    keys = sorted((k for k in table if is_earlier(*k) == earlier), key=_order)
+    for task, folder in keys:
+        runs = table[(task, folder)]
         steps = [r["summary"]["steps_to_95"] for r in runs]
         solved = [s for s in steps if s is not None]
         mean = statistics.mean(solved) if solved else None
@@ -61,7 +178,7 @@ def table_markdown(table: dict[tuple[str, str], list[dict]]) -> str:
         summary = f"{_fmt_steps(mean)} ± {_fmt_steps(std)}" if mean is not None else "not solved"
         bounded = statistics.mean(s if s is not None else r["summary"]["training_steps"] for s, r in zip(steps, runs))
         bound = f"{'≥ ' if len(solved) < len(runs) else ''}{bounded:,.0f}"
-        lines.append(f"| {task} | {method} | {len(runs)} | {len(solved)}/{len(runs)} | {summary} | {bound} | {per_run} | {final} | {budgets} | {wall / 60:.1f} min |")
+        lines.append(f"| {task} | {label(task, folder)} | {protocol(runs)} | {len(runs)} | {len(solved)}/{len(runs)} | {summary} | {bound} | {per_run} | {final} | {budgets} | {wall / 60:.1f} min |")
     return "\n".join(lines)
 
 
@@ -79,7 +196,7 @@ def plot_curves(table: dict[tuple[str, str], list[dict]], path: Path) -> None:
     rows = math.ceil(len(tasks) / columns)
     fig, axes = plt.subplots(rows, columns, figsize=(4 * columns, 3 * rows), squeeze=False, dpi=100)
     for ax, task in zip(axes.flat, tasks):
-        methods = sorted(m for t, m in table if t == task)
+        methods = [m for _, m in sorted(((t, m) for t, m in table if t == task), key=_order)]
         end = max(int(r["curve"][-1]["cum_steps"]) for m in methods for r in table[(task, m)] if r["curve"])
         grid = np.linspace(0, end, 200)
         for method in methods:
@@ -92,7 +209,7 @@ def plot_curves(table: dict[tuple[str, str], list[dict]], path: Path) -> None:
                 curves.append(np.where(index >= 0, success[np.clip(index, 0, None)], 0.0))
             curves = np.array(curves)
             mean, std = curves.mean(axis=0), curves.std(axis=0)
-            ax.plot(grid, mean, label=f"{method} (n={len(curves)})")
+            ax.plot(grid, mean, label=f"{label(task, method)} (n={len(curves)})")
             ax.fill_between(grid, np.clip(mean - std, 0, 1), np.clip(mean + std, 0, 1), alpha=0.2)
         ax.axhline(0.95, color="grey", linestyle=":", linewidth=0.8)
         ax.set_title(task)
@@ -114,13 +231,20 @@ def main() -> None:
     parser.add_argument("--plot", default=str(ROOT / "bench/learning_curves.png"))
     args = parser.parse_args()
     table = load_runs(Path(args.runs))
-    section = f"{BEGIN}\n{table_markdown(table)}\n\n![learning curves](learning_curves.png)\n{END}"
+    for task, folder in sorted(k for k in table if k not in SNAPSHOTS):
+        print(f"warning: {task}/{folder}: no snapshot commit in summarize.py's SNAPSHOTS; add one")
+    section = f"{BEGIN}\n{table_markdown(table)}\n\n{LEGEND}\n\n![learning curves](learning_curves.png)\n{END}"
+    earlier = f"{EARLIER_BEGIN}\n{table_markdown(table, earlier=True)}\n{EARLIER_END}"
     results = Path(args.results)
     text = results.read_text() if results.exists() else "# Results\n\n"
     if BEGIN in text and END in text:
         text = text[: text.index(BEGIN)] + section + text[text.index(END) + len(END):]
     else:
         text = text.rstrip() + "\n\n## Learning results (bench/reproduce.py)\n\n" + section + "\n"
+    if EARLIER_BEGIN in text and EARLIER_END in text:
+        text = text[: text.index(EARLIER_BEGIN)] + earlier + text[text.index(EARLIER_END) + len(EARLIER_END):]
+    elif any(is_earlier(*k) for k in table):
+        text = text.rstrip() + "\n\n## Earlier results\n\nRows that newer rows replace.\n\n" + earlier + "\n"
     results.write_text(text)
     plot_curves(table, Path(args.plot))
     print(table_markdown(table))
