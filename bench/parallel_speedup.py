@@ -33,7 +33,7 @@ def main() -> None:
     parser.add_argument("--episodes", type=int, default=40)
     parser.add_argument("--rounds", type=int, default=3)
     args = parser.parse_args()
-    tree = compile_files(str(ROOT / "domains/robosuite.bdl"), str(ROOT / "tasks/lift.goal"))
+    tree = compile_files(str(ROOT / "domains/robosuite-paper.bdl"), str(ROOT / "tasks/paper/lift.goal"))
     seeds = list(range(1337, 1337 + args.episodes))
     serial = SerialExecutor([tree])
     parallel = ProcessExecutor([tree], workers=args.workers)

@@ -42,7 +42,7 @@ def bebop(*args: str) -> list[str]:
 def compile_tree(task: str, trees_dir: Path) -> Path:
     out = trees_dir / f"{task}.json"
     trees_dir.mkdir(parents=True, exist_ok=True)
-    subprocess.run(bebop("compile", str(ROOT / "domains/robosuite.bdl"), str(ROOT / f"tasks/{task}.goal"), "-o", str(out)),
+    subprocess.run(bebop("compile", str(ROOT / "domains/robosuite-paper.bdl"), str(ROOT / f"tasks/paper/{task}.goal"), "-o", str(out)),
                    check=True, cwd=ROOT)
     return out
 

@@ -53,7 +53,7 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--episodes", type=int, default=10, help="episodes per round")
     args = parser.parse_args()
-    tree = compile_files(str(ROOT / "domains/robosuite.bdl"), str(ROOT / "tasks/lift.goal"))
+    tree = compile_files(str(ROOT / "domains/robosuite-paper.bdl"), str(ROOT / "tasks/paper/lift.goal"))
     policy = Policy(tree)
     apply_assignments(HAND_SET, policy.values)
     seeds = list(range(1337, 1337 + args.episodes))

@@ -23,7 +23,7 @@ HAND_SET = ["grasp[0].offset=(0, 0, 0)", "grasp[0].yaw=0", "reach[0].offset=(0, 
 
 @pytest.fixture(scope="module")
 def lift_tree():
-    return compile_files(str(ROOT / "domains/robosuite.bdl"), str(ROOT / "tasks/lift.goal"))
+    return compile_files(str(ROOT / "domains/robosuite-paper.bdl"), str(ROOT / "tasks/paper/lift.goal"))
 
 
 @pytest.fixture(scope="module")

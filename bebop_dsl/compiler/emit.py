@@ -11,6 +11,7 @@ import hashlib
 from bebop_dsl.compiler import model as m
 from bebop_dsl.compiler.model import NONE_FRAME, env_settings, literal_value, object_bindings, plain
 from bebop_dsl.compiler.expand import TreeNode
+from bebop_dsl.compiler.ground import format_label, make_fact
 
 FORMAT = "bebop-tree"
 VERSION = 1
@@ -159,6 +160,9 @@ def emit_tree(root: TreeNode, domain: m.Domain, task: m.Task, domain_bytes: byte
         "format": FORMAT,
         "version": VERSION,
         "task": task.name,
+        "goals": [goal_json(domain, task, g) for g in task.goals],
+        "success": task.judge("success"),
+        "reward": task.judge("reward"),
         "domain": domain.name,
         "backend": domain.backend or domain.name,
         "inputs_sha256": digest,
@@ -169,6 +173,20 @@ def emit_tree(root: TreeNode, domain: m.Domain, task: m.Task, domain_bytes: byte
         "root": root_json,
         "parameters": parameters,
     }
+
+
+def goal_json(domain: m.Domain, task: m.Task, goal: m.GoalDecl) -> dict:
+    """A goal as its check, judged with the goal's settings, else the condition's declared
+    parameter defaults: never with values the tuner learnt (a learnt threshold of 0 would
+    make any door 'open')."""
+    fact = make_fact(domain, goal.term, {})
+    settings = {s.name: s.value for s in goal.settings}
+    params = {p.name: settings.get(p.name, p.default) for p in fact.cond.params}
+    values = {a.name: (v, a.type.kind) for a, v in zip(fact.cond.args, fact.values)}
+    shown = dict(fact.binding, **{k: literal_value(v) for k, v in params.items()})
+    return {"stage": goal.stage, "check": ExprEmitter(values, params)(fact.cond.check),
+            "label": format_label(fact.cond.label, fact.cond.name, shown if fact.cond.label else fact.binding),
+            "source": _source((task.path, goal.pos))}
 
 
 def post_json(fact) -> dict:

@@ -11,7 +11,9 @@ After planning and trimming, every action node still names a *planning* behavior
 
 Task ``override`` lines narrow the parameters of the resulting actions; an override
 naming the planning behavior (``open_door.offset``) wins over one naming the action that
-runs (``reach.offset``).
+runs (``reach.offset``), and one naming a single node (``reach[1].offset``,
+``reach["reach green"].offset``) wins over both. Nodes are numbered per name in depth-first
+order, as the emitted parameter names number them.
 """
 from __future__ import annotations
 
@@ -19,6 +21,7 @@ from dataclasses import dataclass, field, replace
 
 from bebop_dsl.compiler import model as m
 from bebop_dsl.compiler.model import literal_value
+from bebop_dsl.errors import BebopError, Diagnostic
 from bebop_dsl.compiler.ground import Fact, GroundBehavior, bind_call, format_label
 from bebop_dsl.compiler.plan import PlanNode
 
@@ -47,9 +50,19 @@ class Expander:
 
     def __init__(self, domain: m.Domain, task: m.Task):
         self.domain, self.task = domain, task
+        self.counts: dict[str, int] = {}  # name -> nodes of that name expanded so far
+        self.matched: set[int] = set()    # ids of the single-node overrides that found their node
+
+    def number(self, names: list[str]) -> dict[str, int]:
+        """The index of the node being expanded under each of its names."""
+        out = {}
+        for name in dict.fromkeys(names):
+            out[name] = self.counts.get(name, 0)
+            self.counts[name] = out[name] + 1
+        return out
 
     def plan_node(self, p: PlanNode) -> TreeNode:
-        if p.kind in ("sequence", "fallback"):
+        if p.kind in ("sequence", "sequence_memory", "fallback"):
             out = TreeNode(p.kind, p.kind, p.kind, p.source)
             out.children = self.splice(p.kind, [self.plan_node(c) for c in p.children])
             return out
@@ -77,10 +90,11 @@ class Expander:
             if s is not None:  # a goal setting fixes the parameter
                 decl = m.ParamDecl(decl.name, "float" if decl.kind == "real" else decl.kind, False,
                                    default=s.value, pos=decl.pos)
-            else:  # else the task's overrides of this condition's parameter apply
-                decl = self.overridden(decl, [cond.name])
             params.append(decl)
         values = dict(p.fact.binding)
+        label = format_label(cond.label, cond.name, values)  # refined below once parameters are known
+        index = self.number([cond.name])
+        params = [self.overridden(decl, [cond.name], index, label) if decl.learnable else decl for decl in params]
         label_values = dict(values)
         for decl in params:  # a label may show parameters at their defaults: "door angle > 0.3"
             label_values[decl.name] = literal_value(decl.default) if decl.default is not None else "?"
@@ -103,10 +117,10 @@ class Expander:
         planner_view = alias or g     # what the planner chose: its posts, label and source
         label_of = alias if alias is not None and alias.decl.label is not None else g
         max_calls = (alias.decl.max_calls if alias is not None else None) or decl.max_calls or 1
-        return TreeNode("action", decl.name, format_label(label_of.decl.label, decl.name, label_of.binding),
-                        (self.domain.path, planner_view.decl.pos),
+        label = format_label(label_of.decl.label, decl.name, label_of.binding)
+        return TreeNode("action", decl.name, label, (self.domain.path, planner_view.decl.pos),
                         args=dict(g.binding), arg_types={a.name: a.type.kind for a in decl.args},
-                        params=self.params(decl, alias.decl if alias is not None else None),
+                        params=self.params(decl, alias.decl if alias is not None else None, label),
                         run=decl.run, max_calls=max_calls, posts=planner_view.posts(self.domain))
 
     def composite(self, g: GroundBehavior) -> TreeNode:
@@ -134,19 +148,42 @@ class Expander:
                 out.append(self.behavior(bind_call(self.domain, item, g.binding)))
         return out
 
-    def params(self, action: m.BehaviorDecl, alias: m.BehaviorDecl | None) -> list[m.ParamDecl]:
+    def params(self, action: m.BehaviorDecl, alias: m.BehaviorDecl | None, label: str) -> list[m.ParamDecl]:
         """The action's parameters after the alias's and then the task's overrides."""
         own = {p.name: p for p in alias.params} if alias is not None else {}
         names = [action.name] + ([alias.name] if alias is not None else [])  # most specific last
-        return [self.overridden(own.get(p.name, p), names) for p in action.params]
+        index = self.number(names)
+        return [self.overridden(own.get(p.name, p), names, index, label) for p in action.params]
 
-    def overridden(self, p: m.ParamDecl, names: list[str]) -> m.ParamDecl:
-        """``p`` after the task's overrides naming it under any of ``names`` (later ones win)."""
-        for name in names:
-            for ov in self.task.overrides:
-                if ov.behavior == name and ov.param == p.name:
-                    p = apply_override(p, ov)
+    def overridden(self, p: m.ParamDecl, names: list[str], index: dict[str, int], label: str) -> m.ParamDecl:
+        """``p`` after the task's overrides naming it under any of ``names``: those naming the
+        behavior first (later names win), then those naming this very node."""
+        mine = [ov for ov in self.task.overrides if ov.param == p.name and ov.behavior in names]
+        for ov in sorted(mine, key=lambda ov: (ov.index is not None or ov.label is not None, names.index(ov.behavior))):
+            if ov.index is not None and ov.index != index[ov.behavior]:
+                continue
+            if ov.label is not None and ov.label != label:
+                continue
+            if ov.index is not None or ov.label is not None:
+                self.matched.add(id(ov))
+            p = apply_override(p, ov)
         return p
+
+    def check_single_node_overrides(self) -> None:
+        """Every ``behavior[k]`` or ``behavior["label"]`` override must have found its node."""
+        diagnostics = []
+        for ov in self.task.overrides:
+            if (ov.index is None and ov.label is None) or id(ov) in self.matched:
+                continue
+            count = self.counts.get(ov.behavior, 0)
+            there = f"the tree has {count} `{ov.behavior}` node{'s' * (count != 1)}"
+            if ov.index is not None:
+                what = f"{there}, numbered from 0"
+            else:
+                what = f"no `{ov.behavior}` node is labelled \"{ov.label}\" ({there})"
+            diagnostics.append(Diagnostic(self.task.path, ov.pos.line, ov.pos.col, f"`{ov.target}` matches no planned node: {what}"))
+        if diagnostics:
+            raise BebopError(diagnostics)
 
 
 def apply_override(p: m.ParamDecl, ov: m.OverrideDecl) -> m.ParamDecl:
@@ -170,6 +207,8 @@ def apply_override(p: m.ParamDecl, ov: m.OverrideDecl) -> m.ParamDecl:
 
 def expand(plan: PlanNode, domain: m.Domain, task: m.Task) -> TreeNode:
     """Turn the trimmed plan into the final tree."""
-    root = Expander(domain, task).plan_node(plan)
+    expander = Expander(domain, task)
+    root = expander.plan_node(plan)
     root.spliceable = False
+    expander.check_single_node_overrides()
     return root

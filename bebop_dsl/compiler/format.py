@@ -139,13 +139,16 @@ def format_task(t: m.Task) -> str:
     for o in t.objects:
         out.append(f"object {o.name} = {o.binding}" + "".join(" " + tag for tag in o.tags))
     out.append("")
-    for g in t.goals:
-        text = f"goal {term(g.term)}"
+    for i, g in enumerate(t.goals):
+        then = "then " if i and g.stage != t.goals[i - 1].stage else ""
+        text = f"{then}goal {term(g.term)}"
         if g.settings:
             text += " with " + ", ".join(f"{s.name} = {expr(s.value)}" for s in g.settings)
         out.append(text)
     if t.initially:
         out.append("initially " + ", ".join(term(x) for x in t.initially))
+    for j in t.judges:
+        out.append(f"{j.what} {j.source}")
     if t.affordances:
         out.append("")
     for a in t.affordances:
@@ -157,9 +160,9 @@ def format_task(t: m.Task) -> str:
         out.append("")
     for ov in t.overrides:
         if ov.fixed is not None:
-            out.append(f"override {ov.behavior}.{ov.param} = {expr(ov.fixed)}")
+            out.append(f"override {ov.target}.{ov.param} = {expr(ov.fixed)}")
             continue
-        text = f"override {ov.behavior}.{ov.param} in {expr(ov.low)} .. {expr(ov.high)}"
+        text = f"override {ov.target}.{ov.param} in {expr(ov.low)} .. {expr(ov.high)}"
         if ov.default is not None:
             text += f" default {expr(ov.default)}"
         if ov.std is not None:

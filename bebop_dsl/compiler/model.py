@@ -322,11 +322,16 @@ class Setting:
 
 @dataclass(frozen=True)
 class GoalDecl:
-    """``goal TERM [with param = value, ...]``: the settings fix condition parameters."""
+    """``[then] goal TERM [with param = value, ...]``: the settings fix condition parameters.
+
+    ``stage`` counts the ``then`` lines before it: goals of one stage must hold at once; a
+    later stage is reached after every earlier one held.
+    """
 
     term: Term
     settings: tuple[Setting, ...] = ()
     pos: Pos = _pos()
+    stage: int = 0
 
 
 @dataclass(frozen=True)
@@ -341,7 +346,12 @@ class AffordanceDecl:
 
 @dataclass(frozen=True)
 class OverrideDecl:
-    """``override behavior.param in lo .. hi [default d] [std s]``, or ``= value`` (``fixed``)."""
+    """``override behavior.param in lo .. hi [default d] [std s]``, or ``= value`` (``fixed``).
+
+    ``behavior[k].param`` (``index``) addresses the k-th planned node of that behavior (as
+    ``bebop show`` numbers them), ``behavior["label"].param`` (``label``) the node with that
+    label; without either, every node of the behavior.
+    """
 
     behavior: str
     param: str
@@ -351,6 +361,26 @@ class OverrideDecl:
     std: Expr | None = None
     pos: Pos = _pos()
     fixed: Expr | None = None
+    index: int | None = None
+    label: str | None = None
+
+    @property
+    def target(self) -> str:
+        """How the override names its node(s): ``reach``, ``reach[1]``, ``reach["reach green"]``."""
+        if self.index is not None:
+            return f"{self.behavior}[{self.index}]"
+        if self.label is not None:
+            return f'{self.behavior}["{self.label}"]'
+        return self.behavior
+
+
+@dataclass(frozen=True)
+class JudgeDecl:
+    """``success goal|env`` or ``reward goal|env``: what judges and rewards an episode."""
+
+    what: str  # "success" | "reward"
+    source: str  # "goal" | "env"
+    pos: Pos = _pos()
 
 
 @dataclass(frozen=True)
@@ -365,9 +395,25 @@ class Task:
     initially: tuple[Term, ...] = ()
     path: str = field(default="", compare=False)
     pos: Pos = _pos()
+    judges: tuple[JudgeDecl, ...] = ()
 
     def object(self, name: str) -> ObjectDecl | None:
         return next((o for o in self.objects if o.name == name), None)
+
+    def judge(self, what: str) -> str:
+        """What judges (``"success"``) or rewards (``"reward"``) an episode: ``"goal"``, the
+        goal file's own goals (the default), or ``"env"``, the environment's built-in test."""
+        return next((j.source for j in self.judges if j.what == what), "goal")
+
+    @property
+    def stages(self) -> list[list[GoalDecl]]:
+        """The goals grouped by stage, in order."""
+        out: list[list[GoalDecl]] = []
+        for g in self.goals:
+            while len(out) <= g.stage:
+                out.append([])
+            out[g.stage].append(g)
+        return out
 
 
 # ---------------------------------------------------------------- helpers every stage shares

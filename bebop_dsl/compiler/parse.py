@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+from dataclasses import replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -335,7 +336,15 @@ class _Builder(Transformer):
         return m.Setting(str(c[0]), c[1], _pos_of(c[0]))
 
     def r_goal(self, c, pos):
-        return m.GoalDecl(c[0], tuple(c[1:]), c[0].pos)
+        then = isinstance(c[0], Token) and c[0].type == "THEN"
+        rest = c[1:] if then else c
+        return ("goal", then, m.GoalDecl(rest[0], tuple(rest[1:]), rest[0].pos))
+
+    def r_success(self, c, pos):
+        return m.JudgeDecl("success", str(c[0]), _pos_of(c[0]))
+
+    def r_reward(self, c, pos):
+        return m.JudgeDecl("reward", str(c[0]), _pos_of(c[0]))
 
     def r_initially(self, c, pos):
         return ("initially", tuple(c))
@@ -351,6 +360,17 @@ class _Builder(Transformer):
                                        f"`affordance {c[0]}`, got `{c[1]}`")
         return m.AffordanceDecl(str(c[0]), None, None, _pos_of(c[0]))
 
+    def r_override_target(self, c, pos):
+        index = label = None
+        if len(c) > 1:
+            if c[1].type == "STRING":
+                label = str(c[1])[1:-1]
+            elif "." in str(c[1]) or "e" in str(c[1]).lower():
+                raise _GrammarMisuse(c[1], f"a node index is a whole number, not `{c[1]}`")
+            else:
+                index = int(str(c[1]))
+        return (str(c[0]), index, label, _pos_of(c[0]))
+
     def r_override(self, c, pos):
         default = std = None
         for extra in c[4:]:
@@ -358,10 +378,12 @@ class _Builder(Transformer):
                 default = extra[1]
             else:
                 std = extra[1]
-        return m.OverrideDecl(str(c[0]), str(c[1]), c[2], c[3], default, std, _pos_of(c[0]))
+        name, index, label, where = c[0]
+        return m.OverrideDecl(name, str(c[1]), c[2], c[3], default, std, where, index=index, label=label)
 
     def r_override_fixed(self, c, pos):
-        return m.OverrideDecl(str(c[0]), str(c[1]), None, None, pos=_pos_of(c[0]), fixed=c[2])
+        name, index, label, where = c[0]
+        return m.OverrideDecl(name, str(c[1]), None, None, pos=where, fixed=c[2], index=index, label=label)
 
 
 class _GrammarMisuse(Exception):
@@ -473,12 +495,21 @@ def parse_task(text: str, path: str = "<task>") -> m.Task:
     c = _parse("goal", text, path)
     name_token, rest = c[0], c[1:]
     domain = None
-    envs, initially = [], []
+    envs, initially, goals = [], [], []
+    stage = 0
     for item in rest:
         if isinstance(item, tuple) and item[0] == "domain":
             domain = item[1]
         elif isinstance(item, tuple) and item[0] == "initially":
             initially.extend(item[1])
+        elif isinstance(item, tuple) and item[0] == "goal":
+            _, then, goal = item
+            if then and not goals:
+                raise BebopError([Diagnostic(path, goal.pos.line, goal.pos.col,
+                                             "`then goal` follows another goal; the first goal has no `then`")],
+                                 {path: text})
+            stage += then
+            goals.append(replace(goal, stage=stage))
         elif isinstance(item, m.EnvDecl):
             envs.append(item)
     if len(envs) > 1:
@@ -486,16 +517,17 @@ def parse_task(text: str, path: str = "<task>") -> m.Task:
         raise BebopError([Diagnostic(path, extra.pos.line, extra.pos.col,
                                      f"a second `env` block (the first is on line {envs[0].pos.line})")],
                          {path: text})
-    return _task(name_token, domain, envs, initially, rest, path)
+    return _task(name_token, domain, envs, initially, goals, rest, path)
 
 
-def _task(name_token, domain, envs, initially, rest, path) -> m.Task:
+def _task(name_token, domain, envs, initially, goals, rest, path) -> m.Task:
     return m.Task(
         name=str(name_token),
         domain=domain,
         env=envs[0] if envs else None,
         objects=tuple(x for x in rest if isinstance(x, m.ObjectDecl)),
-        goals=tuple(x for x in rest if isinstance(x, m.GoalDecl)),
+        goals=tuple(goals),
+        judges=tuple(x for x in rest if isinstance(x, m.JudgeDecl)),
         affordances=tuple(x for x in rest if isinstance(x, m.AffordanceDecl)),
         overrides=tuple(x for x in rest if isinstance(x, m.OverrideDecl)),
         initially=tuple(initially),

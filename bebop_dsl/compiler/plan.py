@@ -2,7 +2,9 @@
 
 The planner grows a behavior tree on a *symbolic* state (a set of facts):
 
-1. Start with a Sequence of the goal conditions.
+1. Start with a Sequence of the goal conditions (one per stage: goals after a ``then``
+   are planned from the state the earlier stages leave, and the stages are joined by a
+   sequence with memory).
 2. Tick the tree. Conditions succeed when their fact is in the state; actions always
    succeed and apply their post-conditions (removing facts those exclude).
 3. The first condition that fails and has not been expanded yet is replaced by
@@ -10,7 +12,9 @@ The planner grows a behavior tree on a *symbolic* state (a set of facts):
    post-conditions contain C (ties: the one declared first).
 4. Conflicts: when an action inside child *i* of a sequence removes the fact guarded by
    an earlier child *j*, child *i* is moved before child *j*. A sequence gives up after as
-   many moves as it has children.
+   many moves as it has children. The goals themselves are never reordered: they are
+   achieved in the written order, and a goal whose achievement undoes an earlier one of its
+   stage, or that cannot hold together with it, is an error saying so.
 5. Repeat until a tick succeeds (at most 100 ticks; trees at most 100 deep).
 
 The result is a :class:`PlanNode` tree; :mod:`trim` and :mod:`expand` finish it.
@@ -79,15 +83,19 @@ class Planner:
     def excludes(self, new: Fact, old: Fact) -> bool:
         """Can ``old`` no longer hold once ``new`` holds?
 
-        Same condition: they differ in an ``exclusive`` argument and agree on the others.
+        Same condition: they differ in an ``exclusive`` argument and agree on the other
+        required ones (arguments with a default, such as ``free``, qualify a fact rather than
+        identify it: an object at one place, free or not, is not at another).
         Different conditions: either declares ``conflicts`` with the other.
         """
         if new == old:
             return False
         if new.name == old.name:
             exclusive = new.cond.exclusive
-            return bool(exclusive) and all(
-                nv == ov for a, nv, ov in zip(new.cond.args, new.values, old.values) if a.name not in exclusive)
+            differs = any(nv != ov for a, nv, ov in zip(new.cond.args, new.values, old.values) if a.name in exclusive)
+            return bool(exclusive) and differs and all(
+                nv == ov for a, nv, ov in zip(new.cond.args, new.values, old.values)
+                if a.name not in exclusive and a.default is None)
         return (old.name in {t.name for t in new.cond.conflicts}
                 or new.name in {t.name for t in old.cond.conflicts})
 
@@ -121,9 +129,11 @@ class Planner:
                         if guard is not None and guard in removed:
                             raise _Conflict(seq, j, i, guard)
             return True, None
-        if node.kind == "sequence":
+        if node.kind in ("sequence", "sequence_memory"):
             for i, child in enumerate(node.children):
-                ok, culprit = self.tick(child, state, path + [(node, i)])
+                # a finished stage of a sequence with memory may be undone by a later one
+                inner = path + [(node, i)] if node.kind == "sequence" else path
+                ok, culprit = self.tick(child, state, inner)
                 if not ok:
                     return False, culprit
             return True, None
@@ -217,19 +227,48 @@ class Planner:
 
     # ------------------------------------------------------------ main loop
     def run(self) -> PlanNode:
-        goals = [PlanNode("condition", fact=make_fact(self.domain, g.term, {}), settings=g.settings,
-                          source=(self.task.path, g.pos), goal=g) for g in self.task.goals]
-        root = PlanNode("sequence", goals, source=(self.task.path, self.task.pos))
-        initial = [make_fact(self.domain, t, {}) for t in self.task.initially]
+        """Plan every stage of the task; one stage's tree, or the stages in a sequence with memory."""
+        state = {f: f for f in (make_fact(self.domain, t, {}) for t in self.task.initially)}
+        roots = []
+        for goals in self.task.stages:
+            self.check_at_once(goals)
+            root = self.plan_stage(goals, state)
+            ok, _ = self.tick(root, state, [])  # the state this stage leaves for the next
+            assert ok
+            roots.append(root)
+        if len(roots) == 1:
+            return roots[0]
+        return PlanNode("sequence_memory", roots, source=(self.task.path, self.task.pos))
+
+    def goal_nodes(self, goals: list[m.GoalDecl]) -> list[PlanNode]:
+        return [PlanNode("condition", fact=make_fact(self.domain, g.term, {}), settings=g.settings,
+                         source=(self.task.path, g.pos), goal=g) for g in goals]
+
+    def check_at_once(self, goals: list[m.GoalDecl]) -> None:
+        """Goals of one stage must be able to hold together."""
+        nodes = self.goal_nodes(goals)
+        for k, later in enumerate(nodes):
+            for earlier in nodes[:k]:
+                if self.excludes(later.fact, earlier.fact) or self.excludes(earlier.fact, later.fact):
+                    raise self.error(later, f"goal `{later.fact}` cannot hold at once with `{earlier.fact}` "
+                                            f"(line {earlier.goal.pos.line}); write `then goal` to reach it after")
+
+    def plan_stage(self, goals: list[m.GoalDecl], start: dict) -> PlanNode:
+        root = PlanNode("sequence", self.goal_nodes(goals), source=(self.task.path, self.task.pos))
         moves: dict[int, int] = {}
         for _ in range(MAX_TICKS):
-            state = {f: f for f in initial}
+            state = dict(start)
             try:
                 ok, culprit = self.tick(root, state, [])
             except _Conflict as c:
+                later = c.seq.children[c.later]
+                if c.seq is root:  # goals keep the written order
+                    earlier = c.seq.children[c.earlier]
+                    raise self.error(later, f"achieving goal `{describe(later)}` undoes the earlier goal "
+                                            f"`{c.fact}` (line {earlier.goal.pos.line}): list this goal first, "
+                                            "or make it a later stage with `then goal`") from None
                 count = moves[id(c.seq)] = moves.get(id(c.seq), 0) + 1
                 if count > len(c.seq.children):
-                    later = c.seq.children[c.later]
                     raise self.error(later, f"conflicting goals: achieving `{describe(later)}` undoes "
                                             f"`{c.fact}`, and no order of the {len(c.seq.children)} "
                                             "subtrees avoids it") from None

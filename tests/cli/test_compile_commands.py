@@ -11,7 +11,7 @@ from tests.support.paths import ROOT
 
 pytestmark = pytest.mark.usefixtures("in_repo_root")
 
-DOMAIN = "domains/robosuite.bdl"
+DOMAIN = "domains/robosuite-paper.bdl"
 
 
 def run(*args):
@@ -19,16 +19,16 @@ def run(*args):
 
 
 def test_compile_to_stdout_and_file(tmp_path):
-    result = run("compile", DOMAIN, "tasks/lift.goal")
+    result = run("compile", DOMAIN, "tasks/paper/lift.goal")
     assert result.exit_code == 0
     assert json.loads(result.output)["task"] == "lift"
     out = tmp_path / "lift.json"
-    assert run("compile", DOMAIN, "tasks/lift.goal", "-o", str(out)).exit_code == 0
+    assert run("compile", DOMAIN, "tasks/paper/lift.goal", "-o", str(out)).exit_code == 0
     assert out.read_text() == result.output
 
 
 def test_check_ok():
-    result = run("check", DOMAIN, "tasks/door.goal")
+    result = run("check", DOMAIN, "tasks/paper/door.goal")
     assert result.exit_code == 0 and result.output.startswith("ok: task door:")
     result = run("check", DOMAIN)
     assert result.exit_code == 0 and result.output.startswith("ok: domain robosuite")
@@ -43,7 +43,7 @@ def test_user_error_exit_2(tmp_path):
 
 
 def test_missing_file_and_usage_errors_exit_2():
-    assert run("compile", DOMAIN, "tasks/nope.goal").exit_code == 2
+    assert run("compile", DOMAIN, "tasks/paper/nope.goal").exit_code == 2
     assert run("compile", DOMAIN).exit_code == 2
     assert run("show", "x.json", "--format", "png").exit_code == 2
     assert run("frobnicate").exit_code == 2
@@ -55,7 +55,7 @@ def test_internal_error_exit_1(monkeypatch):
     def boom(*a):
         raise RuntimeError("kaput")
     monkeypatch.setattr(compiler, "compile_to_text", boom)
-    result = run("compile", DOMAIN, "tasks/lift.goal")
+    result = run("compile", DOMAIN, "tasks/paper/lift.goal")
     assert result.exit_code == 1
     assert "internal error" in result.output and "please report" in result.output
     assert "Traceback" not in result.output
@@ -67,16 +67,16 @@ def test_debug_prints_traceback(monkeypatch):
     def boom(*a):
         raise RuntimeError("kaput")
     monkeypatch.setattr(compiler, "compile_to_text", boom)
-    result = CliRunner(mix_stderr=False).invoke(cli, ["--debug", "compile", DOMAIN, "tasks/lift.goal"]) \
+    result = CliRunner(mix_stderr=False).invoke(cli, ["--debug", "compile", DOMAIN, "tasks/paper/lift.goal"]) \
         if "mix_stderr" in CliRunner.__init__.__code__.co_varnames else \
-        CliRunner().invoke(cli, ["--debug", "compile", DOMAIN, "tasks/lift.goal"])
+        CliRunner().invoke(cli, ["--debug", "compile", DOMAIN, "tasks/paper/lift.goal"])
     assert result.exit_code == 1
     assert "Traceback" in result.stderr and "RuntimeError: kaput" in result.stderr
 
 
 def test_show_formats(tmp_path):
     tree = tmp_path / "door.json"
-    run("compile", DOMAIN, "tasks/door.goal", "-o", str(tree))
+    run("compile", DOMAIN, "tasks/paper/door.goal", "-o", str(tree))
     text = run("show", str(tree))
     assert text.exit_code == 0
     assert "-?- door angle > 0.3" in text.output and "reach[1].offset ∈" in text.output
@@ -85,7 +85,7 @@ def test_show_formats(tmp_path):
 
 
 def test_broken_tree_is_refused(tmp_path):
-    doc = json.loads(run("compile", DOMAIN, "tasks/lift.goal").output)
+    doc = json.loads(run("compile", DOMAIN, "tasks/paper/lift.goal").output)
     del doc["root"]["children"][1]["children"][0]["primitive"]
     doc["parameters"][0]["type"] = "float"
     broken = tmp_path / "broken.json"
@@ -120,7 +120,7 @@ def test_subprocess_no_traceback(tmp_path):
 def test_the_backend_checks_env_settings_and_bindings_at_compile_time(tmp_path, edit, message):
     """What only the backend knows (its settings, their kinds, its entities) is still reported
     against the goal file's line, by `compile` and `check`, without starting the simulator."""
-    text = (ROOT / "tasks/nut.goal").read_text()
+    text = (ROOT / "tasks/paper/nut.goal").read_text()
     old, new = edit
     assert old in text
     bad = tmp_path / "bad.goal"
@@ -136,7 +136,7 @@ def test_the_backend_checks_env_settings_and_bindings_at_compile_time(tmp_path, 
 def test_a_tree_file_the_backend_refuses_is_reported_at_the_key(tmp_path):
     """A hand-edited tree.json with a setting the backend lacks: file:line:col at that key,
     exit 2, before any simulator starts."""
-    tree = json.loads(run("compile", DOMAIN, "tasks/lift.goal").output)
+    tree = json.loads(run("compile", DOMAIN, "tasks/paper/lift.goal").output)
     tree["env"]["lift_heigth"] = 0.9
     bad = tmp_path / "tree.json"
     bad.write_text(json.dumps(tree, indent=2))
@@ -149,7 +149,7 @@ def test_a_tree_file_the_backend_refuses_is_reported_at_the_key(tmp_path):
 def test_tuning_a_tree_the_backend_refuses_leaves_no_run_folder(tmp_path):
     """`bebop tune` on such a tree reports it the same way and creates nothing: a half-made
     run folder (config, tree, journal header) would look like a run to resume."""
-    tree = json.loads(run("compile", DOMAIN, "tasks/lift.goal").output)
+    tree = json.loads(run("compile", DOMAIN, "tasks/paper/lift.goal").output)
     tree["env"]["lift_heigth"] = 0.9
     bad = tmp_path / "tree.json"
     bad.write_text(json.dumps(tree, indent=2))
@@ -165,7 +165,7 @@ def test_an_outdated_tree_is_reported_at_its_node_and_tuning_it_leaves_no_run_fo
     the node whose inputs no longer fit (file:line:col, exit 2), and tune creates nothing."""
     from bebop_dsl.runtime.policy import _nodes
 
-    tree = json.loads(run("compile", DOMAIN, "tasks/cleanup.goal").output)
+    tree = json.loads(run("compile", DOMAIN, "tasks/paper/cleanup.goal").output)
     (push,) = [n for n in _nodes(tree["root"]) if n.get("primitive") == "push_to"]
     del push["inputs"]["via"]
     bad = tmp_path / "tree.json"

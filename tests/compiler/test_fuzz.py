@@ -13,7 +13,7 @@ from tests.support.paths import ROOT
 pytestmark = pytest.mark.usefixtures("in_repo_root")
 
 DOMAIN = (ROOT / "domains" / "robosuite.bdl").read_text()
-TASKS = {name: (ROOT / "tasks" / f"{name}.goal").read_text() for name in ALL_TASKS}
+TASKS = {name: (ROOT / "tasks" / "paper" / f"{name}.goal").read_text() for name in ALL_TASKS}
 TOKENS = ["(", ")", ",", "..", "=", "{", "}", "-", "goal", "action", "none", "0", "1e9", "-0.2",
           "grasped(cube)", "at", "learn", "repeat 0 {", "sequence", "\"", "#", "\n", "with", "x"]
 

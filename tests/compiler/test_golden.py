@@ -72,13 +72,13 @@ GOAL_THRESHOLDS = {"lift": 0.06, "pnp": 0.07, "cleanup": 0.08, "door": 0.3}
 
 @pytest.mark.parametrize("name", TASKS)
 def test_reference_tree(name):
-    doc = compile_files("domains/robosuite.bdl", f"tasks/{name}.goal")
+    doc = compile_files("domains/robosuite-paper.bdl", f"tasks/paper/{name}.goal")
     assert structure(doc["root"]) == REFERENCE[name]
 
 
 @pytest.mark.parametrize("name", sorted(GOAL_THRESHOLDS))
 def test_goal_threshold_is_fixed(name):
-    doc = compile_files("domains/robosuite.bdl", f"tasks/{name}.goal")
+    doc = compile_files("domains/robosuite-paper.bdl", f"tasks/paper/{name}.goal")
     goal_nodes = [doc["root"]["children"][0]] if doc["root"]["type"] == "fallback" else \
         [c["children"][0] for c in doc["root"]["children"]]
     for node in goal_nodes:
@@ -87,7 +87,7 @@ def test_goal_threshold_is_fixed(name):
 
 
 def test_door_handle_threshold_is_learnable_and_reaches_are_distinct():
-    doc = compile_files("domains/robosuite.bdl", "tasks/door.goal")
+    doc = compile_files("domains/robosuite-paper.bdl", "tasks/paper/door.goal")
     by_name = {p["name"]: p for p in doc["parameters"]}
     handle = by_name["angle_above[1].threshold"]
     assert handle["learnable"] and (handle["low"], handle["high"]) == (0.0, 1.0)
@@ -98,13 +98,13 @@ def test_door_handle_threshold_is_learnable_and_reaches_are_distinct():
 @pytest.mark.parametrize("name", TASKS)
 def test_golden_bytes(name):
     golden = (ROOT / "tests" / "golden" / f"{name}.json").read_text()
-    assert compile_to_text("domains/robosuite.bdl", f"tasks/{name}.goal") == golden
+    assert compile_to_text("domains/robosuite-paper.bdl", f"tasks/paper/{name}.goal") == golden
 
 
 @pytest.mark.parametrize("name", TASKS)
 def test_deterministic_and_valid(name):
-    first = compile_to_text("domains/robosuite.bdl", f"tasks/{name}.goal")
-    second = compile_to_text("domains/robosuite.bdl", f"tasks/{name}.goal")
+    first = compile_to_text("domains/robosuite-paper.bdl", f"tasks/paper/{name}.goal")
+    second = compile_to_text("domains/robosuite-paper.bdl", f"tasks/paper/{name}.goal")
     assert first == second
     doc = validate_tree(json.loads(first))
     names = [p["name"] for p in doc["parameters"]]
@@ -124,7 +124,7 @@ def test_deterministic_and_valid(name):
 
 
 def test_param_refs_resolve():
-    doc = compile_files("domains/robosuite.bdl", "tasks/peg.goal")
+    doc = compile_files("domains/robosuite-paper.bdl", "tasks/paper/peg.goal")
     groups = {p["group"] for p in doc["parameters"]}
 
     def refs(e):
@@ -145,7 +145,7 @@ def test_param_refs_resolve():
 def test_a_task_overrides_a_condition_parameter_but_not_one_its_goal_fixes():
     """door.goal overrides the handle threshold (`override angle_above.threshold ...`); the
     goal's own `with threshold = 0.3` on the door stays fixed."""
-    doc = json.loads(compile_to_text("domains/robosuite.bdl", "tasks/door.goal"))
+    doc = json.loads(compile_to_text("domains/robosuite-paper.bdl", "tasks/paper/door.goal"))
     th = {p["name"]: p for p in doc["parameters"] if p["name"].startswith("angle_above")}
     assert th["angle_above[0].threshold"]["learnable"] is False and th["angle_above[0].threshold"]["default"] == 0.3
     assert th["angle_above[1].threshold"]["learnable"] is True and th["angle_above[1].threshold"]["default"] == 0.95

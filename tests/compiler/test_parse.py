@@ -88,7 +88,7 @@ def test_roundtrip_domain():
 
 @pytest.mark.parametrize("name", TASKS)
 def test_roundtrip_task(name):
-    model = parse_task((ROOT / "tasks" / f"{name}.goal").read_text())
+    model = parse_task((ROOT / "tasks" / "paper" / f"{name}.goal").read_text())
     assert parse_task(format_task(model)) == model
 
 

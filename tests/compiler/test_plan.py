@@ -15,17 +15,38 @@ def test_two_goals_in_order():
                                   "f(at b none (0, 0, 0.2), s(grasp b, reach b none (0, 0, 0.2))))")
 
 
-def test_conflict_moves_later_subtree_first():
-    # Achieving at(b) grasps b, which undoes grasped(a): the planner must put at(b) first.
-    doc = compile_small(task("goal grasped(a)\ngoal at(b, none, (0, 0, 0.1))"))
+def test_goals_are_achieved_in_the_written_order_or_the_planner_says_why_not():
+    # Achieving at(b) grasps b, which undoes grasped(a): written after it, that is an error
+    # naming both goals (the paper's planner silently moved at(b) first)...
+    diags = errors_of(task("goal grasped(a)\ngoal at(b, none, (0, 0, 0.1))"))
+    assert len(diags) == 1 and diags[0].line == 6
+    assert "undoes the earlier goal `grasped(a)` (line 5): list this goal first" in diags[0].message
+    # ...and written first, the tree achieves them in that order.
+    doc = compile_small(task("goal at(b, none, (0, 0, 0.1))\ngoal grasped(a)"))
     assert shape(doc["root"]) == ("s(f(at b none (0, 0, 0.1), s(grasp b, reach b none (0, 0, 0.1))), "
                                   "grasp a)")
+
+
+PLACES_DOMAIN = SMALL_DOMAIN.replace(
+    "condition at(o: object, rel: frame, offset: vec3)\n",
+    "condition at(o: object, rel: frame, offset: vec3, free: bool = false)\n    exclusive rel, offset\n")
+
+
+def test_two_places_of_one_object_cannot_hold_at_once_but_can_one_after_the_other():
+    # "lift the cube, then put it down elsewhere": `free` does not make them compatible
+    diags = errors_of(task("goal at(a, none, (0, 0, 0.1))\ngoal at(a, none, (0.1, 0, 0), free = true)"), PLACES_DOMAIN)
+    assert len(diags) == 1 and diags[0].line == 6
+    assert "cannot hold at once with `at(a, none, (0, 0, 0.1))` (line 5); write `then goal`" in diags[0].message
+    doc = compile_small(task("goal at(a, none, (0, 0, 0.1))\nthen goal at(a, none, (0.1, 0, 0))"), PLACES_DOMAIN)
+    # stage 2 starts holding the cube (stage 1's state), so its grasp stays a check
+    assert shape(doc["root"]) == ("sm(f(at a none (0, 0, 0.1) false, s(grasp a, reach a none (0, 0, 0.1))), "
+                                  "f(at a none (0.1, 0, 0) false, s(grasped a, reach a none (0.1, 0, 0))))")
 
 
 def test_unsolvable_conflict_is_reported():
     diags = errors_of(task("goal grasped(a)\ngoal grasped(b)"))
     assert len(diags) == 1
-    assert "conflicting goals" in diags[0].message and "grasped(" in diags[0].message
+    assert "goal `grasped(b)` cannot hold at once with `grasped(a)`" in diags[0].message
     assert diags[0].line == 6  # the goal whose subtree could not be placed
 
 

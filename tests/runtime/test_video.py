@@ -15,11 +15,11 @@ pytestmark = pytest.mark.sim
 
 def test_a_lift_clip_has_one_frame_per_step_plus_the_outcome(tmp_path):
     tree = tmp_path / "lift.json"
-    subprocess.run([sys.executable, "-m", "bebop_dsl", "compile", "domains/robosuite.bdl", "tasks/lift.goal", "-o", str(tree)],
+    subprocess.run([sys.executable, "-m", "bebop_dsl", "compile", "domains/robosuite-paper.bdl", "tasks/paper/lift.goal", "-o", str(tree)],
                    check=True, cwd=ROOT)
     clip = tmp_path / "lift.mp4"
     env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "osmesa"))
-    done = subprocess.run([sys.executable, "-m", "bebop_dsl", "run", str(tree), "--params", "tasks/lift.params.json",
+    done = subprocess.run([sys.executable, "-m", "bebop_dsl", "run", str(tree), "--params", "tasks/paper/lift.params.json",
                            "--video", str(clip), "--video-size", "160x120", "--json"],
                           capture_output=True, text=True, cwd=ROOT, env=env)
     assert done.returncode == 0, done.stderr[-2000:]

@@ -52,6 +52,14 @@ def check_task(task: m.Task, source: str, domain: m.Domain, check_env: EnvCheck 
         scope[obj.name] = "object"
     if not task.goals:
         c.report(task.pos, "the task needs at least one `goal`")
+    seen_judges: dict[str, m.JudgeDecl] = {}
+    for j in task.judges:
+        if j.source not in ("goal", "env"):
+            c.report(j.pos, f"`{j.what}` is `goal` (the goal file's goals) or `env` (the environment's own "
+                            f"test), not `{j.source}`")
+        if j.what in seen_judges:
+            c.report(j.pos, f"`{j.what}` is given twice (first on line {seen_judges[j.what].pos.line})")
+        seen_judges.setdefault(j.what, j)
     for g in task.goals:
         check_goal(c, g, domain, scope)
     for term in task.initially:
