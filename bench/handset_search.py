@@ -1,19 +1,19 @@
 """Hand-set primitive parameters for Lift, PickPlaceCan and Stack, and their success rates.
 
-Runs the reference trees the planner produces (DESIGN.md §3) with a minimal re-ticking
-interpreter that mimics the runtime: every tick first checks the goal (here: the
-environment's own success test), then ticks a reactive Sequence(grasp, reach[, open]) whose
-action nodes run one primitive call per tick (max_calls 1) and afterwards report Success
-iff `primitive_done` holds. The episode ends on success, on a Failure of the sequence, or at
-the horizon (150 atomic steps).
+Runs the trees the planner produces for these tasks (tests/golden/{lift,pnp,stack}.json) with
+a minimal re-ticking interpreter that mimics the runtime: every tick first checks the goal
+(here: the environment's own success test), then ticks a reactive
+Sequence(grasp, reach[, open]) whose action nodes run one primitive call per tick (max_calls 1)
+and afterwards report Success iff `primitive_done` holds. The episode ends on success, on a
+Failure of the sequence, or at the horizon (150 atomic steps).
 
-    PYTHONPATH=. /tmp/venv/bin/python bench/handset_search.py            # evaluate the hand-set values
-    PYTHONPATH=. /tmp/venv/bin/python bench/handset_search.py --search   # small random search first
+    python bench/handset_search.py            # evaluate the hand-set values
+    python bench/handset_search.py --search   # small random search first
 
 Seeds 1337..1356 (the validation seeds). The search uses training seeds 100.. so the reported
 rate is measured on seeds it did not tune on.
 
-Measured (robosuite 1.5.2, MaplePandaGripper, GRASP_CLOSE_STEPS 4), HANDSET below:
+Measured (robosuite 1.5.2, MaplePandaGripper closing 4 steps), HANDSET below:
   lift  100 % (20/20), mean 18.5 atomic steps
   pnp    90 % (18/20), mean 29.1 steps (fails 1348: the can slips while swung; 1353: the
          longest carry, reach runs out of its 15 steps)

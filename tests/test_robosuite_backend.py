@@ -15,9 +15,10 @@ import numpy as np
 import pytest
 
 from bebop_dsl.backends.protocol import Backend, BackendConfigError
-from bebop_dsl.backends.robosuite.backend import STEP_LIMITS, RobosuiteBackend, raw_step_rate
+from bebop_dsl.backends.robosuite.backend import RobosuiteBackend, raw_step_rate
 
 pytestmark = pytest.mark.sim
+STEP_LIMITS = RobosuiteBackend.step_limits
 
 LIFT_ENV = {"name": "Lift", "horizon": 150, "origin": [0.0, 0.0, 0.8]}
 LIFT_OBJECTS = {"cube": {"binding": "cube", "tags": ["graspable"]}}
@@ -378,12 +379,14 @@ def test_a_push_approach_keeps_descending_through_an_overshoot():
     """After a long crossing the arm overshoots the point beside the object it descends to.
     A push's approach keeps descending (correcting xy on the way) while within 5 cm of it;
     the reach/grasp approach, MAPLE's, climbs back to lift height from 2 cm."""
-    from bebop_dsl.backends.robosuite.backend import PUSH_DESCENT_HYSTERESIS, Approach
+    from bebop_dsl.backends.robosuite.constants import PrimitiveConstants
+    from bebop_dsl.backends.robosuite.primitives import Approach
 
+    constants = PrimitiveConstants()
     start, lift = np.array([0.0, 0.0, 0.82]), 0.95
     path = [np.array([0.0, 0.0, 0.95]), np.array([0.035, 0.0, 0.90])]  # over the start, then 3.5 cm past it
-    push = Approach(start, lift, descent_hysteresis=PUSH_DESCENT_HYSTERESIS)
-    reach = Approach(start, lift)
+    push = Approach(start, lift, constants, descent_hysteresis=constants.push_descent_hysteresis)
+    reach = Approach(start, lift, constants)
     assert [push(p)[0] for p in path] == ["HOVERING", "HOVERING"]
     assert [reach(p)[0] for p in path] == ["HOVERING", "INIT"]  # INIT: rise to lift height
     stage, waypoint = push(np.array([0.08, 0.0, 0.88]))  # 8 cm out: too far, climb again

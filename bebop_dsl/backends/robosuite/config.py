@@ -1,19 +1,17 @@
-"""Per-environment settings for the robosuite backend, and validation of a tree's `env` block.
+"""Validation of a tree's `env` and `objects` blocks for the robosuite backend.
 
-Every number here is MAPLE's (see /work/shared/MAPLE-ENVS.md §0), translated to robosuite
-1.5.2 where the table moved: robosuite 1.5's Lift and Stack hard-code the table top centre at
-world (0, 0, 0.8), whereas MAPLE's fork put it at x = -0.075, so their MAPLE boxes are shifted
-by +0.075 in x. Door and PickPlaceCan keep MAPLE's world numbers (their scene does not depend
-on `table_offset`), and NutAssemblyRound, Wipe, Cleanup and PegInHole are built with MAPLE's
-`table_offset` so the numbers apply unchanged.
+Each environment's defaults come from its adapter (:mod:`.adapters`). Nothing here imports
+robosuite or MuJoCo, so ``bebop compile`` checks env settings without loading the simulator.
+Where the default numbers come from: docs/backend-notes.md.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from bebop_dsl.backends.protocol import BackendConfigError
+from bebop_dsl.backends.robosuite.adapters import EnvAdapter, known_adapters
 
 ENV_KEYS = (
     "name", "horizon", "control_freq", "origin", "bounds", "grasp_bounds", "push_bounds",
@@ -21,81 +19,13 @@ ENV_KEYS = (
 )
 CONTROLLERS = ("OSC_POSITION_YAW", "OSC_POSITION")
 
-# MAPLE's default boxes, in MAPLE world coordinates (table at x = -0.075).
-_MAPLE_BOUNDS = ((-0.30, -0.30, 0.80), (0.15, 0.30, 0.95))
-_MAPLE_GRASP_BOUNDS = ((-0.30, -0.30, 0.80), (0.15, 0.30, 0.85))
-_MAPLE_POSITION_LIMITS = ((-0.30, -0.30, 0.75), (0.15, 0.30, 1.15))
-_MAPLE_TABLE_OFFSET = (-0.075, 0.0, 0.8)
-
-
-@dataclass(frozen=True)
-class EnvDefaults:
-    """What a task gets when its tree leaves a setting out."""
-
-    robosuite_name: str
-    controller: str
-    origin: tuple
-    bounds: tuple
-    grasp_bounds: tuple
-    push_bounds: tuple
-    position_limits: tuple  # the controller goal is clipped to this box (MAPLE position_limits)
-    lift_height: float
-    horizon: int = 150
-    table_offset: tuple | None = None  # None: the env takes no table_offset argument
-    extra_kwargs: dict = field(default_factory=dict)
-    entities: tuple = ()
-    # MAPLE's Door uses reach_osc instead of reach: straight to the goal, no lift/hover stages
-    # (a gripper holding the handle cannot rise to lift height first).
-    direct_reach: bool = False
-
-
-def _shift(box, dx):
-    return tuple(tuple(v + d for v, d in zip(corner, (dx, 0.0, 0.0))) for corner in box)
-
-
-ENV_DEFAULTS: dict[str, EnvDefaults] = {
-    "Lift": EnvDefaults(
-        "Lift", "OSC_POSITION_YAW", (0.0, 0.0, 0.8), _shift(_MAPLE_BOUNDS, 0.075),
-        _shift(_MAPLE_GRASP_BOUNDS, 0.075), _shift(_MAPLE_GRASP_BOUNDS, 0.075),
-        _shift(_MAPLE_POSITION_LIMITS, 0.075), 0.95, entities=("cube",)),
-    "Door": EnvDefaults(
-        "Door", "OSC_POSITION", (-0.075, 0.0, 0.8),
-        ((-0.25, -0.25, 0.90), (0.05, 0.05, 1.20)), ((-0.25, -0.25, 0.90), (0.05, 0.05, 1.20)),
-        ((-0.25, -0.25, 0.90), (0.05, 0.05, 1.20)), ((-0.25, -0.25, 0.90), (0.05, 0.05, 1.20)),
-        1.15, entities=("door", "handle"), direct_reach=True),
-    "PickPlaceCan": EnvDefaults(
-        "MaplePickPlaceCan", "OSC_POSITION_YAW", (-0.075, 0.0, 0.8),
-        ((-0.15, -0.50, 0.82), (0.15, 0.50, 1.02)), ((-0.15, -0.50, 0.82), (0.15, 0.50, 0.88)),
-        ((-0.15, -0.50, 0.82), (0.15, 0.50, 0.88)), ((-0.15, -0.50, 0.75), (0.15, 0.50, 1.15)),
-        1.0, extra_kwargs={"bin1_pos": (0.0, -0.25, 0.8), "bin2_pos": (0.0, 0.28, 0.8)},
-        entities=("can",)),
-    "Wipe": EnvDefaults(
-        "MapleWipe", "OSC_POSITION", (0.05, 0.0, 0.8),
-        ((-0.10, -0.30, 0.75), (0.20, 0.30, 1.00)), ((-0.10, -0.30, 0.80), (0.20, 0.30, 0.85)),
-        ((-0.10, -0.30, 0.80), (0.20, 0.30, 0.85)), ((-0.10, -0.30, 0.75), (0.20, 0.30, 1.00)),
-        0.95, horizon=300, table_offset=(0.05, 0.0, 0.8), entities=("centroid",)),
-    "Stack": EnvDefaults(
-        "MapleStack", "OSC_POSITION_YAW", (0.0, 0.0, 0.8), _shift(_MAPLE_BOUNDS, 0.075),
-        _shift(_MAPLE_GRASP_BOUNDS, 0.075), _shift(_MAPLE_GRASP_BOUNDS, 0.075),
-        _shift(_MAPLE_POSITION_LIMITS, 0.075), 0.95, entities=("cubeA", "cubeB")),
-    "NutAssemblyRound": EnvDefaults(
-        "NutAssemblyRound", "OSC_POSITION_YAW", _MAPLE_TABLE_OFFSET, _MAPLE_BOUNDS,
-        _MAPLE_GRASP_BOUNDS, _MAPLE_GRASP_BOUNDS, _MAPLE_POSITION_LIMITS, 0.95,
-        table_offset=_MAPLE_TABLE_OFFSET, entities=("round_nut", "round_peg")),
-    "Cleanup": EnvDefaults(
-        "Cleanup", "OSC_POSITION_YAW", _MAPLE_TABLE_OFFSET, _MAPLE_BOUNDS,
-        _MAPLE_GRASP_BOUNDS, _MAPLE_GRASP_BOUNDS, _MAPLE_POSITION_LIMITS, 0.95,
-        table_offset=_MAPLE_TABLE_OFFSET, entities=("spam", "jello", "bin")),
-    "PegInHole": EnvDefaults(
-        "PegInHole", "OSC_POSITION_YAW", (-0.075, -0.15, 0.8), _MAPLE_BOUNDS,
-        _MAPLE_GRASP_BOUNDS, _MAPLE_GRASP_BOUNDS, ((-0.30, -0.30, 0.75), (0.15, 0.30, 1.00)),
-        0.95, table_offset=_MAPLE_TABLE_OFFSET, entities=("peg", "peg_tip", "hole")),
-}
-
 
 @dataclass(frozen=True)
 class BackendSettings:
-    """A validated `env` block with every default filled in (numpy arrays, world metres)."""
+    """A validated `env` block with every default filled in (numpy arrays, world metres).
+
+    `adapter` is the environment's adapter class; the other fields are the env settings.
+    """
 
     name: str
     horizon: int
@@ -110,7 +40,7 @@ class BackendSettings:
     controller: str
     reward_scale: float
     table_offset: np.ndarray | None
-    defaults: EnvDefaults
+    adapter: type[EnvAdapter]
 
 
 def _vec3(value, key):
@@ -148,10 +78,22 @@ def _number(value, key):
 
 
 def parse_env(env: dict) -> BackendSettings:
-    """Validate a tree's `env` block and fill in MAPLE defaults.
+    """Validate a tree's `env` block and fill in the environment's defaults.
 
-    Raises BackendConfigError(message, "env.<key>") for an unknown key, an unknown env name or a
-    malformed value, so the caller can point at the offending line of the task file.
+    Parameters
+    ----------
+    env : dict
+        The tree's env block.
+
+    Returns
+    -------
+    BackendSettings
+
+    Raises
+    ------
+    BackendConfigError
+        With key ``"env.<key>"`` for an unknown key, an unknown env name or a malformed value,
+        so the caller can point at the offending line of the task file.
     """
     if not isinstance(env, dict):
         raise BackendConfigError("env must be a mapping", "env")
@@ -160,10 +102,12 @@ def parse_env(env: dict) -> BackendSettings:
             raise BackendConfigError(
                 f"unknown robosuite env setting {key!r} (known: {', '.join(ENV_KEYS)})", f"env.{key}")
     name = env.get("name")
-    if name not in ENV_DEFAULTS:
+    adapters = known_adapters()
+    if name not in adapters:
         raise BackendConfigError(
-            f"unknown robosuite environment {name!r} (known: {', '.join(ENV_DEFAULTS)})", "env.name")
-    d = ENV_DEFAULTS[name]
+            f"unknown robosuite environment {name!r} (known: {', '.join(adapters)})", "env.name")
+    adapter = adapters[name]
+    d = adapter.defaults
     controller = env.get("controller", d.controller)
     if controller not in CONTROLLERS:
         raise BackendConfigError(
@@ -191,18 +135,33 @@ def parse_env(env: dict) -> BackendSettings:
         reward_scale=_positive(env.get("reward_scale", 5.0), "env.reward_scale"),
         table_offset=(_vec3(env["table_offset"], "env.table_offset") if "table_offset" in env
                       else (None if d.table_offset is None else np.asarray(d.table_offset, float))),
-        defaults=d,
+        adapter=adapter,
     )
 
 
 def parse_objects(objects: dict, settings: BackendSettings) -> dict[str, str]:
-    """Validate a tree's `objects` block: task object name -> the environment entity it binds.
+    """Validate a tree's `objects` block.
 
-    Raises BackendConfigError(message, "objects.<name>") for a binding the environment lacks.
+    Parameters
+    ----------
+    objects : dict
+        The tree's objects block.
+    settings : BackendSettings
+        The validated env block.
+
+    Returns
+    -------
+    dict of str to str
+        Task object name -> the environment entity it binds.
+
+    Raises
+    ------
+    BackendConfigError
+        With key ``"objects.<name>"`` for a binding the environment lacks.
     """
     if not isinstance(objects, dict):
         raise BackendConfigError("objects must be a mapping", "objects")
-    known = settings.defaults.entities
+    known = tuple(settings.adapter.entities)
     bindings = {}
     for task_name, spec in objects.items():
         key = f"objects.{task_name}"

@@ -19,9 +19,7 @@ from scipy.spatial.transform import Rotation
 
 from bebop_dsl.backends.robosuite.config import BackendSettings
 
-# Heading of the 1.5 Panda grip site at its home pose in the Rz(h)·Ry(pi) convention
-# (measured: the grip site's x axis points along world +y when the episode starts).
-HOME_HEADING = -np.pi / 2
+HOME_HEADING = -np.pi / 2  # measured: at home the 1.5 Panda grip site's x axis points along world +y
 _GRIPPER_DOWN = np.diag([-1.0, 1.0, -1.0])  # Ry(pi): z axis pointing down
 
 YAW_TOLERANCE = 0.20  # rad: MAPLE's orientation-reached test
@@ -76,7 +74,15 @@ def binarise_gripper(command) -> float:
 
 
 class ArmCommander:
-    """Builds robosuite actions for absolute goals: clip to MAPLE's position limits, add orientation."""
+    """Builds robosuite actions for absolute goals: clip to MAPLE's position limits, add orientation.
+
+    Parameters
+    ----------
+    env : robosuite.environments.MujocoEnv
+        The made environment.
+    settings : BackendSettings
+        Its validated settings (controller, position limits).
+    """
 
     def __init__(self, env, settings: BackendSettings):
         self.env = env
@@ -88,9 +94,11 @@ class ArmCommander:
         self._site = robot.eef_site_id["right"]
 
     def eef_pos(self) -> np.ndarray:
+        """The grip site's world position."""
         return np.array(self.env.sim.data.site_xpos[self._site])
 
     def eef_yaw(self) -> float:
+        """The gripper heading relative to its home heading."""
         return gripper_yaw_of_matrix(np.asarray(self.env.sim.data.site_xmat[self._site]).reshape(3, 3))
 
     def action(self, goal_pos, yaw: float, gripper: float) -> np.ndarray:
@@ -101,15 +109,10 @@ class ArmCommander:
         """
         lo, hi = self.settings.position_limits
         pos = np.clip(np.asarray(goal_pos, float), lo, hi)
-        # Not wrapped to a half turn: the hand looks the same turned by pi, but what it holds
-        # does not (a peg would point backwards), and a wrapped goal near ±pi/2 flipped to the
-        # other side, so the OSC turned the long way round.
+        # Not wrapped to a half turn: what the hand holds (a peg) is not half-turn symmetric.
         heading = 0.0
         if self.uses_yaw:
-            # MAPLE's OSC_POSITION_YAW takes deltas with output_max 0.5 rad of yaw per step.
-            # Our absolute goal gets the same cap: given a whole 1.3 rad turn at once, the OSC
-            # saturates the arm's torques and drags the hand sideways (a peg grasp then ran out
-            # of its 20 steps); capped, the same turn and the approach both finish in time.
+            # Capped per step as MAPLE's delta controller is: a whole turn at once drags the hand sideways.
             current = self.eef_yaw()
             heading = current + float(np.clip(wrap_angle(float(yaw) - current), -MAX_TURN_PER_STEP, MAX_TURN_PER_STEP))
         rotvec = Rotation.from_matrix(gripper_down_matrix(heading)).as_rotvec()
@@ -123,5 +126,5 @@ class ArmCommander:
         g = self.env.robots[0].gripper.get("right")
         if g is None or self.gripper_dof == 0:
             return 0.0
-        # PandaGripper integrates sign(command) by 0.2 per control step into [-c, +c].
+        # The gripper integrates sign(command) by its speed per control step, within [-1, 1].
         return float(np.asarray(g.current_action, float)[-1])

@@ -1,4 +1,4 @@
-"""Cleanup: MAPLE's tidy-the-table task on robosuite 1.5 (MAPLE-ENVS.md §1).
+"""Cleanup: MAPLE's tidy-the-table task, rebuilt on robosuite 1.5 (which lacks it).
 
 One small red box ("spam") must be picked up and dropped into a bin at the table's back-left
 corner; one flat green box ("jello", too wide to grasp comfortably) must be pushed to a target
@@ -96,17 +96,21 @@ class Cleanup(MapleTabletopEnv):
     # -- geometry tests ----------------------------------------------------
     @property
     def bin_pos(self) -> np.ndarray:
+        """The bin body's world position."""
         return np.array(self.sim.data.body_xpos[self.bin_body_id])
 
     @property
     def push_target(self) -> np.ndarray:
+        """Where the jello must be pushed (world xy)."""
         return self.table_offset[:2] + PUSH_TARGET_TABLE_LOCAL
 
     def in_bin(self, pos) -> bool:
+        """Whether a position is inside the bin, below its rim."""
         d = np.abs(np.asarray(pos)[:2] - self.bin_pos[:2])
         return bool(np.all(d < BIN_HALF_XY) and pos[2] < self.table_offset[2] + 0.05)
 
     def push_distance(self, body_id) -> float:
+        """A body's xy distance from the push target."""
         return float(np.linalg.norm(self.sim.data.body_xpos[body_id][:2] - self.push_target))
 
     def _check_success(self):
@@ -129,6 +133,7 @@ class Cleanup(MapleTabletopEnv):
         return max(r_reach, r_grasp, r_lift, r_hover)
 
     def staged_reward(self) -> float:
+        """MAPLE's reward before scaling: pick-and-place stages plus the dense push term."""
         in_bin = [self.in_bin(self.sim.data.body_xpos[i]) for i in self.pnp_body_ids]
         rew_pnp = float(sum(in_bin))
         if self.reward_shaping:

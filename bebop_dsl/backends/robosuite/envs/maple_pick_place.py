@@ -16,10 +16,13 @@ MAPLE_TARGET_QUADRANT = 0
 
 
 class MaplePickPlaceCan(PickPlaceCan):
+    """robosuite's PickPlaceCan judging the can against bin 2's first quadrant, as MAPLE's scene does."""
+
     def _setup_references(self):
         super()._setup_references()  # computes target_bin_placements
         # every object (only the can is live) is judged against the first quadrant's centre
         self.target_bin_placements[:] = self.target_bin_placements[MAPLE_TARGET_QUADRANT]
 
     def not_in_bin(self, obj_pos, bin_id):
+        """Whether `obj_pos` is outside the target quadrant (whichever quadrant `bin_id` names)."""
         return super().not_in_bin(obj_pos, MAPLE_TARGET_QUADRANT)

@@ -19,7 +19,10 @@ MAX_SHAPED = 3.0  # MAPLE's normaliser: reward × reward_scale / 3
 
 
 class MapleStack(Stack):
+    """robosuite's Stack with MAPLE's staged reward (a stage for holding red on green, a bonus for letting go)."""
+
     def staged_rewards(self):
+        """(reach, lift, stack) stage rewards; stack is 2.5 for red lifted onto green, 4.5 once released."""
         r_reach, r_lift, _ = super().staged_rewards()  # r_lift > 0 means the red cube is lifted
         if r_lift <= 0 or not self.check_contact(self.cubeA, self.cubeB):
             return r_reach, r_lift, 0.0
@@ -27,6 +30,7 @@ class MapleStack(Stack):
         return r_reach, r_lift, TOUCHING + (0.0 if held else FULL_STACKING_BONUS)
 
     def reward(self, action=None):
+        """The best stage reached, times reward_scale / 3 (MAPLE's normaliser)."""
         r_reach, r_lift, r_stack = self.staged_rewards()
         if self.reward_shaping:
             reward = max(r_reach, r_lift, r_stack)

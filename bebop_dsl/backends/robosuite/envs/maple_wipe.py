@@ -1,4 +1,4 @@
-"""Wipe with MAPLE's reward (MAPLE-ENVS.md §5), on top of robosuite 1.5's Wipe.
+"""Wipe with the reward of MAPLE's robosuite fork, on top of robosuite 1.5's Wipe.
 
 Upstream's Wipe pays 50 per wiped marker plus shaping terms; MAPLE's fork pays the fraction of
 markers wiped plus small reaching/contact terms, 1.5 once the table is clean, normalised so the
@@ -26,6 +26,7 @@ class MapleWipe(Wipe):
     """robosuite's Wipe, rewarded as in MAPLE."""
 
     def start_primitive(self):
+        """Start a primitive call: its force terms use the largest force seen from now on."""
         self._primitive_max_force = 0.0
 
     def _reset_internal(self):
@@ -38,6 +39,7 @@ class MapleWipe(Wipe):
                    for arm in robot.arms)
 
     def reward(self, action=None):
+        """MAPLE's Wipe reward, normalised so that its maximum is reward_scale."""
         super().reward(action)  # wipes the markers under the tool (side effect), value unused
         self._primitive_max_force = max(getattr(self, "_primitive_max_force", 0.0), self._ee_force())
         n_wiped = len(self.wiped_markers)

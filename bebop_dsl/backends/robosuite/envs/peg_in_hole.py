@@ -1,4 +1,4 @@
-"""PegInHole (single arm): MAPLE's insertion task on robosuite 1.5 (MAPLE-ENVS.md §2).
+"""PegInHole (single arm): MAPLE's insertion task, rebuilt on robosuite 1.5 (which lacks it).
 
 A 0.25 m square peg (green tip box + main box) lies on the table; a block with a 6 × 6 cm
 through-hole stands at the table's right edge (world y ≈ -0.30), its hole axis along world y.
@@ -137,6 +137,7 @@ class PegInHole(MapleTabletopEnv):
         return bool(d < 0.05 and abs(t) <= 0.05 and cos > 0.95)
 
     def staged_reward(self) -> float:
+        """MAPLE's reward before scaling: reach the tip, grasp the tip, align; 1 on success."""
         if self._check_success():
             return 1.0
         if not self.reward_shaping:

@@ -87,7 +87,9 @@ class MapleTabletopEnv(ManipulationEnv):
         self._place_objects()
 
     def reward(self, action=None):
+        """`staged_reward` times reward_scale."""
         return self.staged_reward() * (self.reward_scale if self.reward_scale is not None else 1.0)
 
     def staged_reward(self) -> float:  # pragma: no cover - abstract
+        """The task's reward before scaling."""
         raise NotImplementedError

@@ -1,0 +1,30 @@
+"""Door: turn the lever and pull the door open (robosuite's own environment)."""
+from bebop_dsl.backends.robosuite.adapters.base import EnvAdapter, EnvDefaults, Entity, EntityRefs
+
+# MAPLE's Door box, for every bound and for the position limits.
+DOOR_BOX = ((-0.25, -0.25, 0.90), (0.05, 0.05, 1.20))
+
+
+class DoorAdapter(EnvAdapter):
+    """robosuite's Door with MAPLE's settings; the door and its lever are fixtures."""
+
+    name = "Door"
+    list_order = 2
+    defaults = EnvDefaults(
+        robosuite_name="Door", controller="OSC_POSITION", origin=(-0.075, 0.0, 0.8), bounds=DOOR_BOX,
+        grasp_bounds=DOOR_BOX, push_bounds=DOOR_BOX, position_limits=DOOR_BOX, lift_height=1.15,
+        direct_reach=True,  # a hand holding the lever cannot rise to lift height first
+    )
+    entities = {"door": Entity(fixture=True), "handle": Entity(fixture=True, hooked=True)}
+
+    def locate(self, env):
+        lever = [g for g in env.door.contact_geoms if g.endswith(("handle", "handle_base"))]
+        return {"door": EntityRefs(body=env.object_body_ids["door"], geoms=env.door),
+                "handle": EntityRefs(site=env.door_handle_site_id, geoms=lever)}
+
+    def angle(self, env, entity):
+        if entity == "door":
+            return float(env.sim.data.qpos[env.hinge_qpos_addr])
+        if entity == "handle":
+            return float(env.sim.data.qpos[env.handle_qpos_addr])
+        raise KeyError(entity)

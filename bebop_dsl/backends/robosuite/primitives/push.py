@@ -1,0 +1,62 @@
+"""push(object, offset, yaw, delta): press beside the object and stroke it by a delta; the stroke push_to shares."""
+import numpy as np
+
+from bebop_dsl.backends.robosuite.controller import wrap_half_turn
+from bebop_dsl.backends.robosuite.primitives.base import Approach, Primitive
+
+
+def push_stroke(backend, result, limit, start, end, goal_yaw):
+    """Approach `start` with the gripper closed, then stroke to `end` (MAPLE's push).
+
+    Parameters
+    ----------
+    backend : RobosuiteBackend
+        The backend to step.
+    result : PrimitiveResult
+        The call's result; `completed` once the hand is within the reach threshold of `end` in xy.
+    limit : int
+        The call's step limit.
+    start, end : numpy.ndarray
+        Where the stroke starts and ends.
+    goal_yaw : float
+        The gripper heading.
+    """
+    constants = backend.constants
+    approach = Approach(start, backend.settings.lift_height, constants,
+                        descent_hysteresis=constants.push_descent_hysteresis)
+    pushing = False
+    while result.steps < limit:
+        eef = backend.commander.eef_pos()
+        if not pushing:
+            stage, waypoint = approach(eef, backend.yaw_ok(goal_yaw))
+            pushing = stage == "REACHED"
+        if pushing:
+            done = np.linalg.norm(eef[:2] - end[:2]) < constants.reach_threshold
+            backend.step(result, end, goal_yaw, 1.0)
+            if done:
+                result.completed = True
+                return
+        else:
+            backend.step(result, waypoint, goal_yaw, 1.0)
+
+
+class Push(Primitive):
+    """Start at pos(object) + offset, stroke by MAPLE's normalised delta, pressing slightly down."""
+
+    name = "push"
+    inputs = ("object", "offset", "yaw", "delta")
+    step_limit = 20
+
+    def run(self, inputs, limit, result):
+        backend, constants = self.backend, self.backend.constants
+        lo, hi = backend.settings.push_bounds
+        obj = inputs["object"]
+        start = np.clip(backend.pos(obj) + np.asarray(inputs["offset"], float), lo, hi)
+        delta = np.clip(np.asarray(inputs["delta"], float), -1.0, 1.0) * np.asarray(constants.push_delta_scale)
+        end = np.clip(start + delta, lo, hi) - np.array([0.0, 0.0, constants.push_press_depth])
+        goal_yaw = wrap_half_turn(backend.yaw(obj) + float(inputs["yaw"])) if backend.commander.uses_yaw else 0.0
+        result.target = start
+        push_stroke(backend, result, limit, start, end, goal_yaw)
+
+    def done(self, inputs, calls):
+        return calls >= 1
