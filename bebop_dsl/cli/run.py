@@ -62,7 +62,7 @@ def run_command(tree_path, episodes, seed, params_file, assignments, no_affordan
         if not as_json:
             fault = f"  fault: {result.fault}" if result.fault else ""
             click.echo(f"episode {result.seed - seed + 1:>3}  seed {result.seed:<6} tree {result.status:<8} steps {result.steps:>4}  "
-                       f"reward {result.reward:>9.2f}  success {'yes' if result.success else 'no'}{fault}")
+                       f"reward {result.reward:>9.2f}  success {_yes(result.success)}{_both(result)}{fault}")
 
     seeds = [seed + k for k in range(episodes)]
     if groot is not None:
@@ -84,8 +84,22 @@ def run_command(tree_path, episodes, seed, params_file, assignments, no_affordan
     if as_json:
         click.echo(json.dumps({"episodes": [r.to_json() for r in results], "summary": summary}, indent=2))
     else:
-        click.echo(f"success {summary['success_rate']:.0%} over {summary['episodes']} episodes   "
+        both = ""
+        if "goal_success_rate" in summary and "env_success_rate" in summary:
+            both = f" (goals {summary['goal_success_rate']:.0%}, environment's test {summary['env_success_rate']:.0%})"
+        click.echo(f"success {summary['success_rate']:.0%}{both} over {summary['episodes']} episodes   "
                    f"mean reward {summary['mean_reward']:.2f}   mean steps {summary['mean_steps']:.1f}")
+
+
+def _yes(flag: bool) -> str:
+    return "yes" if flag else "no"
+
+
+def _both(result) -> str:
+    """The other judge's verdict too, when the tree has goals and the backend a test of its own."""
+    if result.goal_success is None or result.env_success is None:
+        return ""
+    return f" (goals {_yes(result.goal_success)}, env {_yes(result.env_success)})"
 
 
 def _run_with_video(tree, tree_path, values, seeds, path, camera, size, use_affordances):

@@ -147,7 +147,7 @@ class BTCPPPolicy(BoundTree):
         self.bt_tree.halt_tree()  # forget running nodes of the last episode
         self.calls.clear()
         status = "running"
-        for _ in range(self.horizon + 1):  # every RUNNING tick uses at least one step
+        for _ in range(self.max_ticks):
             result = self.bt_tree.tick_exactly_once()
             if self._error is not None:
                 error, self._error = self._error, None

@@ -65,6 +65,7 @@ _COMPARE = {
     ">=": lambda a, b: a >= b,
 }
 _AXES = {"x": 0, "y": 1, "z": 2}
+SOFT_SCALE = 10.0  # per unit of a failed comparison's margin (metres, radians): MAPLE's tanh(10·d)
 
 
 def _arith_operand(v):
@@ -96,6 +97,26 @@ class Evaluator:
         if isinstance(result, (bool, np.bool_)):
             return bool(result)
         raise ExpressionError(f"a check must give a bool, got {result!r}")
+
+    def soft(self, node: dict) -> float:
+        """How nearly a check holds, in [0, 1]: 1 exactly when :meth:`truth` holds.
+
+        A comparison ``a < b`` that fails by a margin m gives 1 − tanh(SOFT_SCALE·m) (MAPLE's
+        shaping of a distance), ``and`` multiplies, ``or`` takes the best, ``not`` and every
+        other check (a bool observable, ``==``) count as 0 or 1. The goal reward is built
+        from it (docs/method.md).
+        """
+        op = node.get("op") if isinstance(node, dict) else None
+        if op == "and":
+            return float(np.prod([self.soft(a) for a in node["args"]]))
+        if op == "or":
+            return max(self.soft(a) for a in node["args"])
+        if op in _COMPARE:
+            a, b = (_num(self.value(x)) for x in node["args"])
+            if _COMPARE[op](a, b):
+                return 1.0
+            return 1.0 - math.tanh(SOFT_SCALE * abs(a - b))
+        return 1.0 if self.truth(node) else 0.0
 
     # one method per AST node kind
     def _eval_num(self, node):

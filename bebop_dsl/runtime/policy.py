@@ -15,11 +15,26 @@ plays one episode with the accounting of the BeBOP paper (docs/method.md):
 - every primitive call outside its affordance region costs 15·(1 − aff)·steps (training only);
 - a running primitive ends after the atomic step at which a condition that guards it holds:
   a condition left of it under a fallback, whose success means the next tick would not reach
-  it (the tree reacts at controller rate to its goals, not only between calls);
-- success is the environment's own test at the end of the episode.
+  it (the tree reacts at controller rate to its goals, not only between calls).
+
+What judges and rewards the episode is the tree's ``success`` and ``reward`` (from the goal
+file; trees compiled before goals judged episodes are ``env``):
+
+- ``success env`` (the paper's protocol): the environment's own test at the end; the episode
+  ends when the tree returns Success or Failure;
+- ``success goal``: every goal of the last stage holds at the end, after the scene settles
+  (at most SETTLE_STEPS atomic steps with the hand still, until nothing moves), and every
+  earlier stage's goals held together at some step before, in order. A tree that returns
+  Success while the goals do not hold is ticked again, unless the pass changed none of the
+  tree's conditions (then nothing will: the episode ends unsolved);
+- ``reward env``: the environment's dense reward; ``reward goal``: GOAL_REWARD_SCALE × (stages
+  done + the current stage's progress) / stages, the progress being 1 when the stage's goals
+  hold, else the mean of how nearly its goals hold and how nearly the tree's conditions hold
+  (:meth:`Evaluator.soft`). docs/method.md states both rules.
 """
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
@@ -35,6 +50,9 @@ from bebop_dsl.runtime.params import ParameterValues
 FAILURE_PENALTY = 500.0
 AFFORDANCE_PENALTY = 15.0
 AFFORDANCE_TANH_SCALING = 10.0
+MAX_TICKS_PER_STEP = 2  # a re-tick after Success may run nothing before the next call
+SETTLE_STEPS = 10  # atomic steps the judge waits, at most, for the scene to come to rest
+GOAL_REWARD_SCALE = 5.0  # per step with the goals held: MAPLE's reward_scale, so the penalties keep their weight
 
 
 @dataclass
@@ -60,6 +78,8 @@ class EpisodeResult:
     fault: str | None = None
     failed_node: str | None = None
     calls: list[PrimitiveCall] = field(default_factory=list)
+    goal_success: bool | None = None  # the goals held (None: the tree has no goals)
+    env_success: bool | None = None   # the environment's own test
 
     def to_json(self) -> dict:
         """The episode as plain JSON (a journal record's episodes; calls as [node, primitive, steps, affordance])."""
@@ -92,17 +112,28 @@ class _Episode:
         self.penalty = 0.0
         self.fault: str | None = None
         self.failed_node: str | None = None
+        self.stage = 0                      # the goal stage being worked on
+        self.step_rewards: list[float] = []  # goal rewards of the call in progress, one per step
+        self.last_truths: tuple | None = None  # the tree's conditions when it last returned Success
+        self.settled_at: int | None = None  # steps when the scene last settled
 
     @property
     def remaining(self) -> int:
         return self.horizon - self.steps
 
-    def record(self, node: str, primitive: str, result: PrimitiveResult, aff: float) -> None:
-        """Account for one primitive call: its steps, rewards and affordance penalty."""
+    def record(self, node: str | None, primitive: str, result: PrimitiveResult, aff: float, goal_reward: bool) -> None:
+        """Account for one primitive call (node None: the judge's settling): its steps, rewards
+        (the environment's, or the goal rewards recorded after each step) and affordance penalty."""
         self.steps += result.steps
-        self.rewards.extend(float(r) for r in result.rewards)
+        if goal_reward:
+            rewards = (self.step_rewards + [0.0] * result.steps)[:result.steps]  # a fault ends the call early
+        else:
+            rewards = [float(r) for r in result.rewards]
+        self.rewards.extend(rewards)
+        self.step_rewards = []
         self.penalty += AFFORDANCE_PENALTY * (1.0 - aff) * result.steps
-        self.calls.append(PrimitiveCall(node, primitive, result.steps, aff))
+        if node is not None:
+            self.calls.append(PrimitiveCall(node, primitive, result.steps, aff))
 
 
 class ConditionNode(py_trees.behaviour.Behaviour):
@@ -171,14 +202,27 @@ def guards(node: dict, above: tuple = ()) -> dict[str, list[dict]]:
     return found
 
 
+def condition_checks(tree: dict) -> list[dict]:
+    """The tree's conditions, each once: its condition nodes' checks and its actions' posts."""
+    seen: dict[str, dict] = {}
+    for node in _nodes(tree["root"]):
+        for check in ([node["check"]] if node["type"] == "condition" else node.get("post", [])):
+            seen.setdefault(json.dumps(check, sort_keys=True), check)
+    return list(seen.values())
+
+
 def mismatches(tree: dict, backend) -> list[tuple[str | None, str]]:
     """What the tree asks of the backend that it does not have, as (node id or None, message)
     pairs (empty when they fit). `backend` is an instance or a backend class: only its `name`,
     `observables` and `primitives` are read."""
     problems = []
+    goals = [g["check"] for g in tree.get("goals", [])]
+    for name in sorted(observables_used(goals)):
+        if name not in backend.observables:
+            problems.append((None, f"a goal uses the observable {name!r}, which the {backend.name} backend does not have"))
     for node in _nodes(tree["root"]):
         where = f"node {node['id']} ({node.get('label', node['name'])})"
-        expressions = [node.get("check")] + list(node.get("inputs", {}).values())
+        expressions = [node.get("check")] + list(node.get("inputs", {}).values()) + list(node.get("post", []))
         for name in sorted(observables_used(expressions)):
             if name not in backend.observables:
                 problems.append((node["id"], f"{where} uses the observable {name!r}, which the {backend.name} backend does not have"))
@@ -235,6 +279,11 @@ class BoundTree:
         self.evaluator = Evaluator(self.backend.observe, self._param)
         self.episode = _Episode(self.horizon)
         self.guards = guards(tree["root"])
+        self.success_source = tree.get("success", "env")
+        self.reward_source = tree.get("reward", "env")  # the tuner may change it (an ablation)
+        goals = tree.get("goals", [])
+        self.stages = [[g["check"] for g in goals if g["stage"] == s] for s in range(max((g["stage"] for g in goals), default=-1) + 1)]
+        self.conditions = condition_checks(tree)
 
     def _param(self, name: str):
         return self.values[name]
@@ -269,23 +318,102 @@ class BoundTree:
             episode.failed_node = spec["id"]
             return "failure", calls
         regions = self.affordance_regions(primitive)
-        checks = self.guards.get(spec["id"])
-        stop = (lambda: any(self.evaluator.truth(c) for c in checks)) if checks else None
-        result: PrimitiveResult = self.backend.run_primitive(primitive, inputs, episode.remaining, stop)
+        result: PrimitiveResult = self.backend.run_primitive(primitive, inputs, episode.remaining,
+                                                             self._after_step(self.guards.get(spec["id"])))
         calls += 1
-        episode.record(spec["id"], primitive, result, affordance(regions, result.target))
+        episode.record(spec["id"], primitive, result, affordance(regions, result.target), self.reward_source == "goal")
         if result.fault:
             episode.fault = result.fault
             episode.failed_node = spec["id"]
             return "failure", calls
         return "running", calls
 
+    # --- goals, per step --------------------------------------------------------------------
+
+    @property
+    def max_ticks(self) -> int:
+        """Ticks an episode may take: a RUNNING tick uses at least one step, and with `success
+        goal` a re-tick after Success may run nothing before its next call."""
+        return (self.horizon + 1) * (MAX_TICKS_PER_STEP if self.success_source == "goal" else 1)
+
+    @property
+    def tracks_goals(self) -> bool:
+        """Whether goals are evaluated after every atomic step (for the stages or the reward)."""
+        return bool(self.stages) and (self.success_source == "goal" or self.reward_source == "goal")
+
+    def _after_step(self, checks: list[dict] | None):
+        """The callback a primitive call runs after each atomic step: it follows the goal
+        stages, records the goal reward, and says whether a guard holds (the call then stops).
+        None when there is nothing to do (the paper's trees without guards)."""
+        if not self.tracks_goals:
+            return (lambda: any(self.evaluator.truth(c) for c in checks)) if checks else None
+
+        def after_step() -> bool:
+            self._advance_stage()
+            if self.reward_source == "goal":
+                self.episode.step_rewards.append(self.goal_reward())
+            return bool(checks) and any(self.evaluator.truth(c) for c in checks)
+
+        return after_step
+
+    def _holds(self, stage: int) -> bool:
+        return all(self.evaluator.truth(check) for check in self.stages[stage])
+
+    def _advance_stage(self) -> None:
+        episode = self.episode
+        while episode.stage < len(self.stages) - 1 and self._holds(episode.stage):
+            episode.stage += 1
+
+    def goal_reward(self) -> float:
+        """This step's goal reward (see the module docstring)."""
+        stage = self.episode.stage
+        if self._holds(stage):
+            progress = 1.0
+        else:
+            goals = np.mean([self.evaluator.soft(c) for c in self.stages[stage]])
+            conditions = np.mean([self.evaluator.soft(c) for c in self.conditions]) if self.conditions else goals
+            progress = 0.5 * float(goals) + 0.5 * float(conditions)
+        return GOAL_REWARD_SCALE * (stage + progress) / len(self.stages)
+
+    def goals_hold(self) -> bool:
+        """The goals are met now: every earlier stage was, and the last stage's goals hold."""
+        self._advance_stage()
+        return self.episode.stage == len(self.stages) - 1 and self._holds(self.episode.stage)
+
+    def settle(self) -> None:
+        """Let the scene come to rest before the goals are judged (at most SETTLE_STEPS atomic
+        steps with the hand still; backends without a `settle` have nothing that moves on)."""
+        episode = self.episode
+        settle = getattr(self.backend, "settle", None)
+        if settle is None or episode.settled_at == episode.steps or episode.fault:
+            return
+        result = settle(SETTLE_STEPS, self._after_step(None))
+        episode.record(None, "settle", result, 1.0, self.reward_source == "goal")
+        if result.fault:
+            episode.fault = result.fault
+        episode.settled_at = episode.steps
+
     # --- episode start and end --------------------------------------------------------------
 
     def episode_over(self, status: str) -> bool:
         """Whether the episode ends after a tick that returned `status` ("success" |
-        "failure" | "running")."""
-        return status != "running" or self.episode.remaining <= 0
+        "failure" | "running"). With `success goal`, a Success whose goals do not hold once
+        the scene settles is ticked again, unless that pass changed none of the conditions."""
+        episode = self.episode
+        if self.success_source != "goal" or not self.stages:
+            return status != "running" or episode.remaining <= 0
+        if status == "running":
+            return episode.remaining <= 0
+        if status == "failure":
+            return True
+        self.settle()
+        if episode.fault or self.goals_hold() or episode.remaining <= 0:
+            return True
+        truths = tuple(self.evaluator.truth(c) for c in self.conditions)
+        if truths == episode.last_truths:
+            return True  # a whole pass changed nothing: another would not either
+        episode.last_truths = truths
+        return False
 
     def start_episode(self, seed: int) -> _Episode:
         """Reset the backend and the bookkeeping for a new episode."""
@@ -304,7 +432,13 @@ class BoundTree:
         failed = status == "failure" or episode.fault is not None
         penalty = episode.penalty if self.use_affordances else 0.0
         reward = dense - penalty - (FAILURE_PENALTY if failed else 0.0)
-        success = False if episode.fault else bool(self.backend.success())
+        env_success = False if episode.fault else bool(self.backend.success())
+        goal_success = None
+        if self.stages:
+            if self.success_source == "goal":
+                self.settle()
+            goal_success = False if episode.fault else self.goals_hold()
+        success = goal_success if self.success_source == "goal" and goal_success is not None else env_success
         return EpisodeResult(
             seed=seed,
             status="failure" if failed else ("success" if status == "success" else "running"),
@@ -316,6 +450,8 @@ class BoundTree:
             fault=episode.fault,
             failed_node=episode.failed_node,
             calls=episode.calls,
+            goal_success=goal_success,
+            env_success=env_success,
         )
 
     def close(self) -> None:
@@ -346,7 +482,7 @@ class Policy(BoundTree):
         self.start_episode(seed)
         self.root.stop(Status.INVALID)  # forget statuses and running children of the last episode
         outcome = "running"
-        for _ in range(self.horizon + 1):  # every RUNNING tick uses at least one step
+        for _ in range(self.max_ticks):
             self.root.tick_once()
             outcome = _OUTCOME.get(self.root.status, "running")
             if self.episode_over(outcome):
@@ -359,9 +495,15 @@ def summarize(results: list[EpisodeResult]) -> dict[str, Any]:
     n = len(results)
     if n == 0:
         return {"episodes": 0}
+    judged = {}
+    for which in ("goal_success", "env_success"):
+        known = [getattr(r, which) for r in results if getattr(r, which) is not None]
+        if len(known) == n:
+            judged[f"{which}_rate"] = sum(known) / n
     return {
         "episodes": n,
         "success_rate": sum(r.success for r in results) / n,
+        **judged,
         "mean_reward": float(np.mean([r.reward for r in results])),
         "mean_dense_reward": float(np.mean([r.dense_reward for r in results])),
         "mean_steps": float(np.mean([r.steps for r in results])),
