@@ -2,13 +2,13 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from bebop_dsl.backends.robosuite.backend import RobosuiteBackend
 from bebop_dsl.runtime.policy import Policy
+from tests.support.paths import GOLDEN
 
 pytestmark = pytest.mark.sim
 
@@ -176,7 +176,7 @@ def test_a_pull_framed_on_the_lever_follows_the_door_along_its_arc():
     """A reach framed on a fixture re-aims at it every step. With the aim fixed when the pull
     started, the hand slid off the lever on validation seed 1340 (Door's defaults) and the
     tree ended "successful" with the door at 0.1 rad; following the lever, it opens."""
-    tree = json.loads((Path(__file__).parent / "golden" / "door.json").read_text())
+    tree = json.loads((GOLDEN / "door.json").read_text())
     policy = Policy(tree)
     try:
         result = policy.run_episode(1340)

@@ -5,7 +5,6 @@ skipped where it is not there. One simulator serves both engines: each episode s
 `reset(seed)`, which makes it a pure function of the seed and the primitive calls.
 """
 import json
-from pathlib import Path
 
 import pytest
 
@@ -19,8 +18,8 @@ except ImportError as exc:  # the backend branch is not merged here
 from bebop_dsl.interop.btcpp import export_btcpp  # noqa: E402
 from bebop_dsl.interop.btcpp_runner import BTCPPPolicy  # noqa: E402
 from bebop_dsl.runtime.policy import Policy  # noqa: E402
+from tests.support.paths import FIXTURES
 
-FIXTURES = Path(__file__).parent / "fixtures"
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,6 @@ is up), one shared environment per module.
 import json
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
 
@@ -15,9 +14,9 @@ from bebop_dsl.tuning.config import TuneConfig
 from bebop_dsl.runtime.params import apply_assignments
 from bebop_dsl.runtime.policy import FAILURE_PENALTY, Policy
 from bebop_dsl.tuning.tuner import Tuner
+from tests.support.paths import ROOT
 
 pytestmark = pytest.mark.sim
-ROOT = Path(__file__).parent.parent
 HAND_SET = ["grasp[0].offset=(0, 0, 0)", "grasp[0].yaw=0", "reach[0].offset=(0, 0, 0.1)"]
 
 

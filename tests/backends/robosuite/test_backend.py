@@ -16,6 +16,7 @@ import pytest
 
 from bebop_dsl.backends.protocol import Backend, BackendConfigError
 from bebop_dsl.backends.robosuite.backend import RobosuiteBackend, raw_step_rate
+from tests.support.paths import ROOT
 
 pytestmark = pytest.mark.sim
 STEP_LIMITS = RobosuiteBackend.step_limits
@@ -252,12 +253,11 @@ def test_episode_is_identical_in_a_new_process(lift):
     script = textwrap.dedent("""
         import numpy as np
         from bebop_dsl.backends.robosuite.backend import RobosuiteBackend
-        from tests.test_robosuite_backend import _episode_digest, LIFT_ENV, LIFT_OBJECTS
+        from tests.backends.robosuite.test_backend import _episode_digest, LIFT_ENV, LIFT_OBJECTS
         print("DIGEST", _episode_digest(RobosuiteBackend(LIFT_ENV, LIFT_OBJECTS), 21))
     """)
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    env = dict(os.environ, PYTHONPATH=root)
-    out = subprocess.run([sys.executable, "-c", script], cwd=root, env=env, capture_output=True,
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    out = subprocess.run([sys.executable, "-c", script], cwd=ROOT, env=env, capture_output=True,
                          text=True, timeout=120)
     digests = [line.split()[1] for line in out.stdout.splitlines() if line.startswith("DIGEST")]
     assert digests == [here], out.stderr[-2000:]
