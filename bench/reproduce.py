@@ -1,4 +1,4 @@
-"""Reproduce the paper's learning results: tasks × methods × repetitions of `bebop tune`.
+"""Learning results: tasks × methods × repetitions of `bebop tune`.
 
 Each repetition is an ordinary run folder, RUNS/<task>/<method>/rep<k>. Rerunning the same
 command skips finished runs and resumes unfinished ones (`bebop tune --resume`), so the
@@ -9,8 +9,16 @@ once (one simulator process each; use at most the number of cores).
     python bench/reproduce.py --tasks lift,pnp --methods bebop,trees-std --reps 3 --jobs 2
     python bench/summarize.py          # writes bench/RESULTS.md and bench/learning_curves.png
 
-Methods: bebop (paper settings), bebop-cascaded, trees-std (plain across-tree
-uncertainty), random (random search with the same evaluation strategy).
+Tasks: the shipped goal files (tasks/<task>.goal on domains/robosuite.bdl: bounds only, success
+and reward from the goals) and the paper's (`paper-<task>`: tasks/paper/<task>.goal on
+domains/robosuite-paper.bdl, hand-found defaults, the environment's success test and reward).
+
+Methods: bebop (the paper's settings; design point 0 is the tree's defaults), bebop-scratch
+(bebop on a goal file that sets no default or prior: the search starts from the domain's generic
+defaults only; refused for a goal file that sets one), bebop-uniform (an all-uniform initial
+design), bebop-cascaded, trees-std (plain across-tree uncertainty), random (random search with
+the same evaluation strategy), and the reward ablation uniform-env-reward / uniform-goal-reward
+(a uniform design, trained on the environment's reward or the goal reward).
 """
 from __future__ import annotations
 
@@ -25,14 +33,35 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 METHODS = {
     "bebop": [],
+    "bebop-scratch": [],
     "bebop-cascaded": ["--cascaded"],
     "trees-std": ["--uncertainty", "trees"],
     "random": ["--search", "random"],
     # bebop with an all-uniform initial design (the design before the defaults joined it):
     # what the search finds without the task file's defaults.
     "bebop-uniform": ["--design-start", "random"],
+    "uniform-env-reward": ["--design-start", "random", "--reward", "env"],
+    "uniform-goal-reward": ["--design-start", "random", "--reward", "goal"],
 }
-TASKS = ["lift", "pnp", "stack", "nut", "door", "cleanup", "peg", "wipe"]
+BENCHMARK = ["lift", "pnp", "stack", "nut", "door", "cleanup", "peg", "wipe"]
+NEW_KINDS = ["lift_off_centre", "place_elsewhere", "stack_reversed", "lift_then_place"]
+TASKS = BENCHMARK + NEW_KINDS + [f"paper-{task}" for task in BENCHMARK]
+
+
+def sources(task: str) -> tuple[Path, Path]:
+    """The domain and goal file of a task name."""
+    if task.startswith("paper-"):
+        return ROOT / "domains/robosuite-paper.bdl", ROOT / "tasks/paper" / f"{task[6:]}.goal"
+    return ROOT / "domains/robosuite.bdl", ROOT / "tasks" / f"{task}.goal"
+
+
+def sets_priors(goal: Path) -> list[str]:
+    """The overrides of a goal file that set a default, a std or a fixed value: prior knowledge."""
+    from bebop_dsl.compiler.parse import parse_task
+
+    task = parse_task(goal.read_text(encoding="utf-8"), str(goal))
+    return [f"{goal}:{o.pos.line}: override {o.target}.{o.param}" for o in task.overrides
+            if o.default is not None or o.std is not None or o.fixed is not None]
 
 
 def bebop(*args: str) -> list[str]:
@@ -42,8 +71,8 @@ def bebop(*args: str) -> list[str]:
 def compile_tree(task: str, trees_dir: Path) -> Path:
     out = trees_dir / f"{task}.json"
     trees_dir.mkdir(parents=True, exist_ok=True)
-    subprocess.run(bebop("compile", str(ROOT / "domains/robosuite-paper.bdl"), str(ROOT / f"tasks/paper/{task}.goal"), "-o", str(out)),
-                   check=True, cwd=ROOT)
+    domain, goal = sources(task)
+    subprocess.run(bebop("compile", str(domain), str(goal), "-o", str(out)), check=True, cwd=ROOT)
     return out
 
 
@@ -99,6 +128,12 @@ def main() -> int:
     for item in methods:
         if item not in METHODS:
             parser.error(f"unknown method {item!r} (known: {', '.join(METHODS)})")
+    if "bebop-scratch" in methods:
+        for task in tasks:
+            priors = sets_priors(sources(task)[1])
+            if task.startswith("paper-") or priors:
+                parser.error(f"bebop-scratch reads no task-file default or prior, but {task} has: "
+                             + ("; ".join(priors) or "the paper's hand-found defaults"))
     trees = {task: compile_tree(task, Path(args.runs) / "trees") for task in tasks}
     # repetition-major order: every method gets its first repetition before any gets a third
     work = [(task, method, rep) for task in tasks for rep in range(args.reps) for method in methods]

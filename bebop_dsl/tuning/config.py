@@ -94,6 +94,9 @@ class TuneConfig:
                                 choices=("distance", "trees"), flag="--uncertainty")
     evaluation: str = _setting("adaptive", "Episodes per parameter set: adaptive (3..20), fixed-1, fixed-20 or "
                                "fixed-N.", str, flag="--evaluation", metavar="STRATEGY", check=_evaluation_problem)
+    reward: str | None = _setting(None, "Train on this reward instead of the tree's own (goal or env): an "
+                                  "ablation; the goal file says which reward a task uses.", str, nullable=True,
+                                  choices=("goal", "env"), flag="--reward")
     affordances: bool = _setting(True, "Include the affordance penalty in the training reward (--no-affordances leaves it out).", bool, flag="--no-affordances")
     cascaded: bool = _setting(False, "Learn subtree by subtree, each seeding the next with priors.", bool,
                               flag="--cascaded")

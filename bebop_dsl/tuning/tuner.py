@@ -106,7 +106,8 @@ class Tuner:
         check_tree(tree)
         self.journal = self.folder.journal
         self._lock_file = None  # held while run() owns the folder (_lock)
-        self.stage_trees = cascade(tree) if config.cascaded else [tree]
+        played = dict(tree, reward=config.reward) if config.reward else tree  # the reward ablation
+        self.stage_trees = cascade(played) if config.cascaded else [played]
         self.executor = executor or make_executor(self.stage_trees, config.workers, config.affordances, backend,
                                                   kind=config.executor, address=config.address)
         self.stages: list[_Stage] = []

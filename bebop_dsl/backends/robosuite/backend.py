@@ -23,6 +23,7 @@ from bebop_dsl.backends.robosuite.controller import YAW_TOLERANCE, ArmCommander,
 from bebop_dsl.backends.robosuite.primitives import PRIMITIVES
 from bebop_dsl.backends.robosuite.world import Entities, make_env
 
+REST_SPEED = 0.01  # m/s: a task object slower than this is at rest (the judge's settling)
 # Observables every environment has, by number of arguments; adapters add their own.
 CORE_OBSERVABLES = {"pos": 1, "holding": 1, "hand_empty": 0, "angle": 1, "yaw": 1, "eef": 0}
 
@@ -284,15 +285,38 @@ class RobosuiteBackend:
         if missing:
             raise KeyError(f"{name} needs inputs {missing}")
         limit = max(0, min(int(max_steps), self.step_limits[name]))
+        if hasattr(self.env, "start_primitive") and not self._faulted:  # per-call statistics (MapleWipe's force terms)
+            self.env.start_primitive()
+        return self._guarded(lambda result: self._primitives[name].run(inputs, limit, result), stop)
+
+    def settle(self, max_steps: int, after_step=None) -> PrimitiveResult:
+        """Hold the hand still until every task object is at rest (slower than REST_SPEED), at
+        most `max_steps` atomic steps: what the judge of an episode waits for."""
+        movers = [obj for obj, entity in self.bindings.items() if not self.adapter.entities[entity].fixture]
+        rest = REST_SPEED / self.settings.control_freq  # metres per step
+
+        def hold_still(result):
+            hold, yaw = self.commander.eef_pos(), self.commander.eef_yaw()
+            before = [self.pos(obj) for obj in movers]
+            while result.steps < max_steps:
+                self.step(result, hold, yaw, 0.0)
+                now = [self.pos(obj) for obj in movers]
+                if all(np.linalg.norm(a - b) < rest for a, b in zip(now, before)):
+                    return
+                before = now
+
+        return self._guarded(hold_still, after_step)
+
+    def _guarded(self, play, stop) -> PrimitiveResult:
+        """Run `play(result)` with `stop` checked after each step, turning simulation trouble
+        into a faulted result (and the backend into faulted until the next reset)."""
         result = PrimitiveResult(steps=0)
         if self._faulted:
             result.fault = f"backend is faulted since an earlier call ({self._faulted}); reset() first"
             return result
-        if hasattr(self.env, "start_primitive"):  # per-call statistics (MapleWipe's force terms)
-            self.env.start_primitive()
         self._stop = stop
         try:
-            self._primitives[name].run(inputs, limit, result)
+            play(result)
         except _Preempted:
             result.preempted = True
         except SimulationFault as fault:
