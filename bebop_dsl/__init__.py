@@ -61,13 +61,16 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only
     from bebop_dsl.tuning.tuner import Tuner
 
 
-def compile_files(domain_path: str, task_path: str) -> dict:
+def compile_files(domain_path: str, task_path: str, warnings: list | None = None) -> dict:
     """Compile a domain file and a goal file into a tree.json document.
 
     Parameters
     ----------
     domain_path, task_path : str
         A ``.bdl`` domain file and a ``.goal`` task file.
+    warnings : list, optional
+        Receives a :class:`~bebop_dsl.errors.Diagnostic` for each warning (a goal no reach can
+        get to), each at its ``file:line:col``.
 
     Returns
     -------
@@ -80,22 +83,22 @@ def compile_files(domain_path: str, task_path: str) -> dict:
         Every problem found in the files, each at its ``file:line:col``; the task's env block
         and object bindings are checked by the backend the domain names.
     """
-    from bebop_dsl.backends.registry import config_problems
+    from bebop_dsl.backends.registry import CompilerView
     from bebop_dsl.compiler import compile_files as compile_with
 
-    return compile_with(domain_path, task_path, config_problems)
+    return compile_with(domain_path, task_path, CompilerView(), warnings)
 
 
-def check_files(domain_path: str, task_path: str | None = None) -> None:
+def check_files(domain_path: str, task_path: str | None = None, warnings: list | None = None) -> None:
     """Check a domain (and a goal file) without writing a tree; raises :class:`BebopError`."""
-    from bebop_dsl.backends.registry import config_problems
+    from bebop_dsl.backends.registry import CompilerView
     from bebop_dsl.compiler import compile_texts, load, read_sources
 
     sources = read_sources(domain_path, task_path)
     if task_path is None:
         load(sources)
     else:
-        compile_texts(sources, config_problems)
+        compile_texts(sources, CompilerView(), warnings)
 
 
 def __getattr__(name: str):

@@ -114,9 +114,13 @@ class BackendSpec:
         ``load()`` returns the backend class; ``cls(env, objects)`` starts one world.
     can_render : bool
         Whether ``cls(env, objects, render=True)`` records offscreen frames (videos).
+    workspace : callable or None
+        ``workspace(env)``: the ((lo x, y, z), (hi x, y, z)) box reach targets are clipped into,
+        for the compiler's reachability warnings; None when the backend has no such box.
     """
 
     name: str
     check_config: Callable[[dict, dict], None]
     load: Callable[[], type]
     can_render: bool = False
+    workspace: Callable[[dict], tuple] | None = None

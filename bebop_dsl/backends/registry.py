@@ -97,6 +97,24 @@ def config_problems(name: str, env: dict, objects: dict) -> list[tuple[str | Non
     return []
 
 
+def workspace(name: str, env: dict) -> tuple | None:
+    """The box backend ``name`` clips reach targets into for this env, or None."""
+    found = spec(name)
+    if found.workspace is None:
+        return None
+    try:
+        return found.workspace(env)
+    except BackendConfigError:
+        return None  # reported by config_problems
+
+
+class CompilerView:
+    """The registry as the compiler sees it (a BackendView: env problems and workspace)."""
+
+    env_problems = staticmethod(config_problems)
+    workspace = staticmethod(workspace)
+
+
 def backend_class(name: str) -> type:
     """The class of backend ``name``. Its ``name``, ``observables`` and ``primitives`` are
     class attributes: enough to check a tree without starting the backend."""

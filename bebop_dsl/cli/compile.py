@@ -21,9 +21,11 @@ def compile_command(domain: str, task: str, output: str | None) -> None:
       bebop compile domains/robosuite.bdl tasks/lift.goal -o lift.json
     """
     from bebop_dsl import compiler
-    from bebop_dsl.backends.registry import config_problems
+    from bebop_dsl.backends.registry import CompilerView
 
-    text = compiler.compile_to_text(domain, task, config_problems)
+    warnings: list = []
+    text = compiler.compile_to_text(domain, task, CompilerView(), warnings)
+    _show_warnings(warnings)
     if output is None:
         click.echo(text, nl=False)
     else:
@@ -43,7 +45,7 @@ def check_command(domain: str, task: str | None) -> None:
       bebop check domains/robosuite.bdl
       bebop check domains/robosuite.bdl tasks/door.goal
     """
-    from bebop_dsl.backends.registry import config_problems
+    from bebop_dsl.backends.registry import CompilerView
     from bebop_dsl.compiler import compile_texts, load, read_sources
 
     sources = read_sources(domain, task)
@@ -52,9 +54,26 @@ def check_command(domain: str, task: str | None) -> None:
         click.echo(f"ok: domain {d.name}: {len(d.conditions)} conditions, {len(d.behaviors)} behaviors, "
                    f"{len(d.primitives)} primitives")
         return
-    doc = compile_texts(sources, config_problems)
+    warnings: list = []
+    doc = compile_texts(sources, CompilerView(), warnings)
+    _show_warnings(warnings, sources.texts())
     learnable = sum(1 for p in doc["parameters"] if p["learnable"])
-    click.echo(f"ok: task {doc['task']}: {sum(1 for _ in nodes(doc['root']))} nodes, {learnable} learnable parameters")
+    what = f"{len(warnings)} warning{'s' * (len(warnings) != 1)}" if warnings else "ok"
+    click.echo(f"{what}: task {doc['task']}: {sum(1 for _ in nodes(doc['root']))} nodes, {learnable} learnable parameters")
+
+
+def _show_warnings(warnings: list, texts: dict | None = None) -> None:
+    """Warnings go to stderr as file:line:col: warning: ... and do not change the exit status."""
+    from bebop_dsl.errors import read_text
+
+    for w in warnings:
+        source = (texts or {}).get(w.path)
+        if source is None:
+            try:
+                source = read_text(w.path)
+            except Exception:  # noqa: BLE001 - a warning is shown without its line then
+                source = None
+        click.echo(w.render(source), err=True)
 
 
 COMMANDS = [compile_command, check_command]

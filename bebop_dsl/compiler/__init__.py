@@ -1,24 +1,43 @@
 """The bebop compiler: domain + task text -> checked model -> plan -> tree.json.
 
 Use :func:`compile_files` (or :func:`compile_texts`) for the whole pipeline and
-:func:`load` to parse and check without planning. The compiler knows no simulator: pass
-``check_env`` (see :data:`~bebop_dsl.compiler.check.EnvCheck`) to have a backend check the
-task's env block; :func:`bebop_dsl.compile_files` passes the backend registry's.
+:func:`load` to parse and check without planning. The compiler knows no simulator: pass a
+:class:`BackendView` to have the backend check the task's env block and bound the goals'
+reachability; :func:`bebop_dsl.compile_files` passes the backend registry's. Warnings (a goal
+no reach can get to) are appended to ``warnings`` when a list is given.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
 
-from bebop_dsl.errors import BebopError, read_text
+from bebop_dsl.errors import BebopError, Diagnostic, read_text
 from bebop_dsl.compiler import model
 from bebop_dsl.compiler.check import EnvCheck, check_domain, check_task
+from bebop_dsl.compiler.reachability import Workspace, reachability_warnings
 from bebop_dsl.compiler.emit import emit_tree
 from bebop_dsl.compiler.expand import expand
 from bebop_dsl.compiler.parse import parse_domain, parse_task
 from bebop_dsl.compiler.plan import plan
 from bebop_dsl.compiler.trim import trim
 from bebop_dsl.treefile import dumps
+
+
+@dataclass(frozen=True)
+class BackendView:
+    """What the compiler may ask of the backend a domain names.
+
+    Attributes
+    ----------
+    env_problems : EnvCheck
+        ``env_problems(backend, env, objects)``: the backend's (key, message) problems with a
+        task's env settings and object bindings.
+    workspace : Workspace
+        ``workspace(backend, env)``: the box reach targets are clipped into, or None.
+    """
+
+    env_problems: EnvCheck
+    workspace: Workspace
 
 
 @dataclass(frozen=True)
@@ -41,7 +60,7 @@ def _with_sources(err: BebopError, sources: Sources) -> BebopError:
     return BebopError(err.diagnostics, merged)
 
 
-def load(sources: Sources, check_env: EnvCheck | None = None) -> tuple[model.Domain, model.Task | None]:
+def load(sources: Sources, backend: BackendView | None = None) -> tuple[model.Domain, model.Task | None]:
     """Parse and check a domain (and task). Raises BebopError listing every problem."""
     try:
         domain = parse_domain(sources.domain_text, sources.domain_path)
@@ -49,22 +68,26 @@ def load(sources: Sources, check_env: EnvCheck | None = None) -> tuple[model.Dom
         task = None
         if sources.task_text is not None:
             task = parse_task(sources.task_text, sources.task_path)
-            check_task(task, sources.task_text, domain, check_env)
+            check_task(task, sources.task_text, domain, backend.env_problems if backend else None)
         return domain, task
     except BebopError as err:
         raise _with_sources(err, sources) from None
 
 
-def compile_texts(sources: Sources, check_env: EnvCheck | None = None) -> dict:
+def compile_texts(sources: Sources, backend: BackendView | None = None,
+                  warnings: list[Diagnostic] | None = None) -> dict:
     """The whole pipeline on in-memory texts; returns the tree.json document."""
-    domain, task = load(sources, check_env)
+    domain, task = load(sources, backend)
     try:
-        planned = trim(plan(domain, task), domain)
+        root = expand(trim(plan(domain, task), domain), domain, task)
     except BebopError as err:
         raise _with_sources(err, sources) from None
-    root = expand(planned, domain, task)
-    return emit_tree(root, domain, task, sources.domain_text.encode("utf-8"), sources.task_text.encode("utf-8"),
-                     {"domain": sources.domain_path, "task": sources.task_path})
+    doc = emit_tree(root, domain, task, sources.domain_text.encode("utf-8"), sources.task_text.encode("utf-8"),
+                    {"domain": sources.domain_path, "task": sources.task_path})
+    if warnings is not None and backend is not None:
+        box = backend.workspace(doc["backend"], doc["env"])
+        warnings.extend(reachability_warnings(doc, box, [(task.path, g.pos.line, g.pos.col) for g in task.goals]))
+    return doc
 
 
 def read_sources(domain_path: str, task_path: str | None = None) -> Sources:
@@ -74,11 +97,13 @@ def read_sources(domain_path: str, task_path: str | None = None) -> Sources:
                    Path(task_path).as_posix() if task_path else None, task_text)
 
 
-def compile_files(domain_path: str, task_path: str, check_env: EnvCheck | None = None) -> dict:
+def compile_files(domain_path: str, task_path: str, backend: BackendView | None = None,
+                  warnings: list[Diagnostic] | None = None) -> dict:
     """Compile files to a tree.json document; paths are recorded as given."""
-    return compile_texts(read_sources(domain_path, task_path), check_env)
+    return compile_texts(read_sources(domain_path, task_path), backend, warnings)
 
 
-def compile_to_text(domain_path: str, task_path: str, check_env: EnvCheck | None = None) -> str:
+def compile_to_text(domain_path: str, task_path: str, backend: BackendView | None = None,
+                    warnings: list[Diagnostic] | None = None) -> str:
     """Compile files to the canonical tree.json text."""
-    return dumps(compile_files(domain_path, task_path, check_env))
+    return dumps(compile_files(domain_path, task_path, backend, warnings))

@@ -5,7 +5,7 @@ MuJoCo, so ``bebop compile`` stays fast; the simulator is imported when the back
 loaded (:mod:`.backend`).
 """
 from bebop_dsl.backends.protocol import BackendSpec
-from bebop_dsl.backends.robosuite.config import check_config
+from bebop_dsl.backends.robosuite.config import check_config, parse_env
 
 
 def _load() -> type:
@@ -14,4 +14,9 @@ def _load() -> type:
     return RobosuiteBackend
 
 
-SPEC = BackendSpec("robosuite", check_config, _load, can_render=True)
+def _workspace(env: dict) -> tuple:
+    bounds = parse_env(env).bounds
+    return tuple(bounds[0]), tuple(bounds[1])
+
+
+SPEC = BackendSpec("robosuite", check_config, _load, can_render=True, workspace=_workspace)
