@@ -25,7 +25,7 @@ from bebop_dsl.backends.robosuite.world import Entities, make_env
 
 REST_SPEED = 0.01  # m/s: a task object slower than this is at rest (the judge's settling)
 # Observables every environment has, by number of arguments; adapters add their own.
-CORE_OBSERVABLES = {"pos": 1, "holding": 1, "hand_empty": 0, "angle": 1, "yaw": 1, "eef": 0}
+CORE_OBSERVABLES = {"pos": 1, "holding": 1, "hand_empty": 0, "angle": 1, "yaw": 1, "eef": 0, "grasp_point": 1}
 
 _INSTABILITY_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS,
@@ -197,6 +197,8 @@ class RobosuiteBackend:
             return self.held_entity() is None
         if name == "angle":
             return self.entities.angle(self.entity(args[0]))
+        if name == "grasp_point":
+            return np.asarray(self.adapter.entities[self.entity(args[0])].grasp_point, dtype=float)
         return self._environment_observable(name, args[0])
 
     def _environment_observable(self, name: str, obj: str):

@@ -90,11 +90,15 @@ class Entity:
         Jointed to the world (a door): the hand can hold it, but a reach does not carry it.
     hooked : bool
         A fixture's part (a lever) the fingers hook rather than pinch: nothing is ever held.
+    grasp_point : tuple
+        Where a grasp should aim, as an offset from the entity's position in the grasp's own
+        frame (the entity's, or the world's for a round one); measured by bench/grasp_points.py.
     """
 
     symmetry: int = 1
     fixture: bool = False
     hooked: bool = False
+    grasp_point: tuple = (0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,8 @@ class NutAssemblyRoundAdapter(EnvAdapter):
         bounds=MAPLE_BOUNDS, grasp_bounds=MAPLE_GRASP_BOUNDS, push_bounds=MAPLE_GRASP_BOUNDS,
         position_limits=MAPLE_POSITION_LIMITS, lift_height=0.95, table_offset=MAPLE_TABLE_OFFSET,
     )
-    entities = {"round_nut": Entity(symmetry=0), "round_peg": Entity(symmetry=0)}
+    # grasp point: the ring, 3 cm from the nut body's origin (bench/grasp_points.py)
+    entities = {"round_nut": Entity(symmetry=0, grasp_point=(0.0, 0.03, 0.0)), "round_peg": Entity(symmetry=0)}
 
     def fix_scene(self, env):
         """Move the pegs with the table: robosuite 1.5 fixes them in world coordinates whatever the table offset."""
