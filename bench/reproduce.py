@@ -18,7 +18,10 @@ Methods: bebop (the paper's settings; design point 0 is the tree's defaults), be
 defaults only; refused for a goal file that sets one), bebop-uniform (an all-uniform initial
 design), bebop-cascaded, trees-std (plain across-tree uncertainty), random (random search with
 the same evaluation strategy), and the reward ablation uniform-env-reward / uniform-goal-reward
-(a uniform design, trained on the environment's reward or the goal reward).
+(a uniform design, trained on the environment's reward or the goal reward); the search variants
+bebop-prior (a πBO prior at the tree's defaults), bebop-small (a 10-point initial design) and
+bebop-prior-small (both); and the peers optuna-tpe, smac and cmaes (`pip install -e ".[peers]"`),
+each through the same tuner, evaluation, seeds and budget.
 """
 from __future__ import annotations
 
@@ -40,6 +43,14 @@ METHODS = {
     # bebop with an all-uniform initial design (the design before the defaults joined it):
     # what the search finds without the task file's defaults.
     "bebop-uniform": ["--design-start", "random"],
+    # the search variants (each an ablation of bebop-scratch on the same seeds)
+    "bebop-prior": ["--prior", "defaults"],
+    "bebop-prior-small": ["--prior", "defaults", "--n-initial", "10"],
+    "bebop-small": ["--n-initial", "10"],
+    # peers through the same tuner (pip install -e ".[peers]")
+    "optuna-tpe": ["--search", "optuna-tpe"],
+    "smac": ["--search", "smac"],
+    "cmaes": ["--search", "cmaes"],
     "uniform-env-reward": ["--design-start", "random", "--reward", "env"],
     "uniform-goal-reward": ["--design-start", "random", "--reward", "goal"],
 }

@@ -87,8 +87,9 @@ class TuneConfig:
     stop_success: float | None = _setting(1.0, "Stop once validation success reaches this.", float,
                                           nullable=True, low=0, high=1, flag="--stop-success")
     seed: int = _setting(0, "Optimizer seed.", int, low=0, flag="--seed")
-    search: str = _setting("bo", "Bayesian optimization, or random search.", str,
-                           choices=("bo", "random"), flag="--search")
+    search: str = _setting("bo", "bo (BeBOP's Bayesian optimization), random search, or a peer library's optimizer: "
+                           "optuna-tpe, smac, cmaes (pip install \"bebop-dsl[peers]\").", str,
+                           choices=("bo", "random", "optuna-tpe", "smac", "cmaes"), flag="--search")
     uncertainty: str = _setting("distance", "Surrogate uncertainty: across-tree variance plus the distance "
                                 "term (the paper's), or the trees alone.", str,
                                 choices=("distance", "trees"), flag="--uncertainty")
@@ -101,7 +102,11 @@ class TuneConfig:
     cascaded: bool = _setting(False, "Learn subtree by subtree, each seeding the next with priors.", bool,
                               flag="--cascaded")
     cascade_batch: int = _setting(50, "Evaluations per cascade batch.", int, low=1)
-    n_initial: int | None = _setting(None, "Initial design size (null: 10 per dimension).", int, nullable=True, low=1)
+    n_initial: int | None = _setting(None, "Initial design size (null: 10 per dimension, the paper's).", int,
+                                     nullable=True, low=1, flag="--n-initial")
+    prior: str = _setting("none", "A πBO prior for the search: none, or defaults (Gaussians around the tree's "
+                          "defaults with the parameters' std; also shapes the initial design).", str,
+                          choices=("none", "defaults"), flag="--prior")
     design_start: str = _setting("defaults", "First point of the initial design: the tree's default values, or "
                                  "random like the rest.", str, choices=("defaults", "random"), flag="--design-start")
     prior_beta: float = _setting(10.0, "Strength of cascade priors (piBO's beta).", float, low=0)

@@ -24,6 +24,7 @@ from typing import Any, Callable
 
 from bebop_dsl.errors import BebopError, Diagnostic
 from bebop_dsl.optimizer import Optimizer, SearchSpace
+from bebop_dsl.optimizer.peers import PEERS, PeerUnavailable, make_peer, require
 from bebop_dsl.runtime.policy import check_tree, summarize
 from bebop_dsl.tuning.cascade import cascade
 from bebop_dsl.tuning.config import TuneConfig, save_config
@@ -62,7 +63,13 @@ class TuneState:
     curve: CurveBuilder = field(default_factory=CurveBuilder)
 
 
-def _make_optimizer(space, config: TuneConfig, stage: int, priors: dict[str, Any] | None):
+def _make_optimizer(space, config: TuneConfig, stage: int, priors: dict[str, Any] | None, workdir: Path):
+    """Stage `stage`'s optimizer: bebop's (bo, random) or a peer library's (--search)."""
+    if config.search in PEERS:
+        return make_peer(config.search, space, seed=config.seed + 1000 * stage, design_start=config.design_start,
+                         workdir=workdir)
+    if config.prior == "defaults" and priors is None:  # the tree's defaults as a πBO prior
+        priors = space.defaults()
     return Optimizer(
         space,
         seed=config.seed + 1000 * stage,
@@ -104,6 +111,14 @@ class Tuner:
             raise BebopError([Diagnostic(str(self.out), None, None, "the tree has no learnable parameters: nothing to tune")])
         # Before run() makes the folder: a tree the backend refuses leaves nothing behind.
         check_tree(tree)
+        if config.search in PEERS:
+            if config.cascaded:
+                raise BebopError([Diagnostic(str(self.out), None, None,
+                                             f"cascaded learning carries priors, which --search {config.search} does not take")])
+            try:
+                require({"optuna-tpe": "optuna", "smac": "smac", "cmaes": "cmaes"}[config.search])
+            except PeerUnavailable as err:
+                raise BebopError([Diagnostic(str(self.out), None, None, str(err))]) from None
         self.journal = self.folder.journal
         self._lock_file = None  # held while run() owns the folder (_lock)
         played = dict(tree, reward=config.reward) if config.reward else tree  # the reward ablation
@@ -121,7 +136,8 @@ class Tuner:
         if index > 0 and self.stages[-1].best_params:
             learned = set(self.stages[-1].names)  # subtrees nest: this covers every earlier stage
             priors = {n: v for n, v in self._full_values(self.stages[-1].best_params).items() if n in learned}
-        stage = _Stage(stage_tree, names, _make_optimizer(self.space.subspace(names), self.config, index, priors))
+        stage = _Stage(stage_tree, names, _make_optimizer(self.space.subspace(names), self.config, index, priors,
+                                                          self.out / "peer"))
         self.stages.append(stage)
         return stage
 
