@@ -8,6 +8,11 @@ that newer ones replace between `<!-- reproduce-earlier:begin -->` / `<!-- repro
 (the "Earlier results" appendix), so the other figures recorded there are kept.
 
     python bench/summarize.py [--runs runs/bench]
+    python bench/summarize.py --runs /work/runs/goal --section goals --commit 73a1cd2
+
+With --section NAME the rows go between `<!-- reproduce:NAME:begin -->` / `<!-- reproduce:NAME:end -->`
+markers (added at the end the first time) and the plot to bench/learning_curves-NAME.png; with
+--commit every run folder without a SNAPSHOTS entry is named method@COMMIT.
 """
 from __future__ import annotations
 
@@ -89,16 +94,22 @@ def load_runs(runs: Path) -> dict[tuple[str, str], list[dict]]:
             curve = [row for row in csv.DictReader(f)]
         config_path = run_dir / "config.yaml"
         config = (yaml.safe_load(config_path.read_text()) if config_path.exists() else None) or {}
+        tree_path = run_dir / "tree.json"
+        tree = json.loads(tree_path.read_text()) if tree_path.exists() else {}
         table.setdefault((task, folder), []).append(
             {"rep": run_dir.name, "summary": summary, "curve": curve, "budget": config.get("budget_steps"),
-             "config": _journal_config(run_dir, config)})
+             "config": _journal_config(run_dir, config), "success": tree.get("success", "env"),
+             "task_file": (tree.get("sources") or {}).get("task", "")})
     return table
+
+
+COMMIT: str | None = None  # --commit: the code of every run folder SNAPSHOTS does not list
 
 
 def label(task: str, folder: str) -> str:
     """method@commit of a run folder (the folder's name, marked unknown, if SNAPSHOTS lacks it)."""
     if (task, folder) not in SNAPSHOTS:
-        return f"{folder}@(commit not recorded)"
+        return f"{folder}@{COMMIT or '(commit not recorded)'}"
     method, commit, _ = SNAPSHOTS[(task, folder)]
     return f"{method}@{commit}"
 
@@ -136,7 +147,14 @@ def protocol(runs: list[dict]) -> str:
     configs = [r["config"] for r in runs]
     starts = {c.get("design_start", "random") for c in configs}
     cascaded = any(c.get("cascaded") for c in configs)
-    if starts == {"defaults"}:
+    generic = all(_reads_no_prior(r["task_file"]) for r in runs)
+    if starts == {"defaults"} and generic:
+        # the goal file sets bounds only: point 0 is the domain's generic defaults (aimed at the goal)
+        text = "from scratch: point 0 = the domain's generic defaults"
+        if any(c.get("prior") == "defaults" for c in configs):
+            text += ", πBO prior there"
+        first_stage = 0
+    elif starts == {"defaults"}:
         text = "cascaded; each stage's point 0 = earlier best + defaults" if cascaded else "defaults at point 0"
         first_stage = 0
     elif starts == {"random"}:
@@ -147,10 +165,37 @@ def protocol(runs: list[dict]) -> str:
         return "mixed: " + ", ".join(sorted(starts))
     stages = [_solved_at_stage_start(r) for r in runs]
     at_zero = sum(1 for stage in stages if stage is not None and stage >= first_stage)
-    if at_zero:
+    if at_zero and generic:
+        text += f"; {at_zero}/{len(runs)} solved by that point 0"
+    elif at_zero:
         where = "a stage's point 0" if cascaded else "design point 0"
         text += f"; **{at_zero}/{len(runs)} solved by {where}**"
     return text
+
+
+def _reads_no_prior(task_file: str) -> bool:
+    """Whether a run's goal file sets bounds only (no default, std or fixed value)."""
+    if not task_file or task_file.startswith("tasks/paper/") or "/paper/" in task_file:
+        return False
+    path = Path(task_file) if Path(task_file).is_absolute() else ROOT / task_file
+    if not path.exists():
+        return False
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("reproduce", ROOT / "bench" / "reproduce.py")
+    reproduce = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(reproduce)
+    return not reproduce.sets_priors(path)
+
+
+def _final(run: dict) -> str:
+    """Final validation success, with the environment's own test in brackets when the goals judged."""
+    validation = run["summary"].get("best_validation") or {}
+    rate = validation.get("success_rate")
+    if rate is None:
+        return "—"
+    env = validation.get("env_success_rate")
+    return f"{rate:.0%}" + (f" ({env:.0%})" if run["success"] == "goal" and env is not None else "")
 
 
 def _fmt_steps(value) -> str:
@@ -171,8 +216,7 @@ def table_markdown(table: dict[tuple[str, str], list[dict]], earlier: bool = Fal
         mean = statistics.mean(solved) if solved else None
         std = statistics.stdev(solved) if len(solved) > 1 else 0.0
         per_run = ", ".join(_fmt_steps(s) if s is not None else f">{r['summary']['training_steps']:,}" for s, r in zip(steps, runs))
-        finals = [((r["summary"].get("best_validation") or {}).get("success_rate")) for r in runs]
-        final = ", ".join(f"{f:.0%}" if f is not None else "—" for f in finals)
+        final = ", ".join(_final(r) for r in runs)
         wall = statistics.mean(r["summary"]["wall_seconds"] for r in runs)
         budgets = ", ".join(f"{r['budget']:,}" if r["budget"] else "—" for r in runs)
         summary = f"{_fmt_steps(mean)} ± {_fmt_steps(std)}" if mean is not None else "not solved"
@@ -224,12 +268,28 @@ def plot_curves(table: dict[tuple[str, str], list[dict]], path: Path) -> None:
     plt.close(fig)
 
 
+GOAL_LEGEND = (
+    "Success = the goal file's own goals, judged after the scene settles (`success goal`), on the 20 "
+    "held-out validation seeds; the final validation column gives the environment's own test in brackets "
+    "where it exists. Protocol = what the search read: *from scratch: point 0 = the domain's generic "
+    "defaults* means the goal file sets bounds only, and design point 0 is the domain's defaults (a reach at "
+    "the planned target, a grasp at the object's measured grasp point), derived from the goal, not found by "
+    "hand for the task.")
+
+
 def main() -> None:
+    global COMMIT
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--runs", default=str(ROOT / "runs/bench"))
     parser.add_argument("--results", default=str(ROOT / "bench/RESULTS.md"))
-    parser.add_argument("--plot", default=str(ROOT / "bench/learning_curves.png"))
+    parser.add_argument("--plot", default=None, help="default bench/learning_curves[-SECTION].png")
+    parser.add_argument("--section", default="", help="write the rows between this section's markers")
+    parser.add_argument("--commit", default=None, help="the commit the runs SNAPSHOTS does not list ran on")
     args = parser.parse_args()
+    COMMIT = args.commit
+    if args.section:
+        return write_section(args)
+    args.plot = args.plot or str(ROOT / "bench/learning_curves.png")
     table = load_runs(Path(args.runs))
     for task, folder in sorted(k for k in table if k not in SNAPSHOTS):
         print(f"warning: {task}/{folder}: no snapshot commit in summarize.py's SNAPSHOTS; add one")
@@ -247,6 +307,25 @@ def main() -> None:
         text = text.rstrip() + "\n\n## Earlier results\n\nRows that newer rows replace.\n\n" + earlier + "\n"
     results.write_text(text)
     plot_curves(table, Path(args.plot))
+    print(table_markdown(table))
+
+
+def write_section(args) -> None:
+    """The rows of one runs folder between the --section markers, and its curves."""
+    table = load_runs(Path(args.runs))
+    name = args.section
+    plot = Path(args.plot or ROOT / f"bench/learning_curves-{name}.png")
+    begin, end = f"<!-- reproduce:{name}:begin -->", f"<!-- reproduce:{name}:end -->"
+    legend = GOAL_LEGEND if all(r["success"] == "goal" for runs in table.values() for r in runs) else LEGEND
+    section = f"{begin}\n{table_markdown(table)}\n\n{legend}\n\n![learning curves]({plot.name})\n{end}"
+    results = Path(args.results)
+    text = results.read_text()
+    if begin in text and end in text:
+        text = text[: text.index(begin)] + section + text[text.index(end) + len(end):]
+    else:
+        text = text.rstrip() + f"\n\n## Learning results: {name}\n\n" + section + "\n"
+    results.write_text(text)
+    plot_curves(table, plot)
     print(table_markdown(table))
 
 
