@@ -192,6 +192,10 @@ class EnvAdapter:
         """The value of one of this environment's own `observables`."""
         raise NotImplementedError
 
+    def markers_left(self, env) -> np.ndarray:
+        """World positions (n, 3) of the markers still to wipe, for the wipe primitive."""
+        raise ValueError(f"{self.name} has no markers to wipe")
+
 
 def known_adapters() -> dict[str, type[EnvAdapter]]:
     """Every registered adapter by name, in `list_order`."""

@@ -46,3 +46,8 @@ class WipeAdapter(EnvAdapter):
         if len(env.wiped_markers) >= len(env.model.mujoco_arena.markers):
             return np.asarray(self.settings.table_offset, float).copy()
         return np.asarray(centroid, float).copy()
+
+    def markers_left(self, env):
+        ids = [env.sim.model.body_name2id(m.root_body) for m in env.model.mujoco_arena.markers
+               if m not in env.wiped_markers]
+        return np.array([env.sim.data.body_xpos[i] for i in ids]).reshape(-1, 3)
