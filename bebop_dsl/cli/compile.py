@@ -10,22 +10,42 @@ from bebop_dsl.cli.common import nodes, write_output
 @click.argument("domain", type=click.Path(dir_okay=False))
 @click.argument("task", type=click.Path(dir_okay=False))
 @click.option("-o", "--output", type=click.Path(dir_okay=False), help="Write tree.json here (default: standard output).")
-def compile_command(domain: str, task: str, output: str | None) -> None:
+@click.option("--reuse", "reuse_file", type=click.Path(dir_okay=False),
+              help="A tuned tree (a run's tuned.json) whose learnt values become the defaults and priors of the "
+                   "matching nodes (same behavior and objects).")
+@click.option("--reuse-width", type=click.FloatRange(min=0, min_open=True),
+              help="With --reuse: the prior's width (std) for every carried value [each parameter's own std].")
+def compile_command(domain: str, task: str, output: str | None, reuse_file: str | None, reuse_width: float | None) -> None:
     """Compile DOMAIN (.bdl) and TASK (.goal) into a behavior tree (tree.json).
 
     The planner builds the tree from the goals and the behaviors' pre- and
     post-conditions; the result lists every learnable parameter with its bounds.
 
     \b
-    Example:
+    Examples:
       bebop compile domains/robosuite.bdl tasks/lift.goal -o lift.json
+      bebop compile domains/robosuite.bdl tasks/lift_high.goal --reuse runs/lift-0/tuned.json -o lift_high.json
     """
     from bebop_dsl import compiler
     from bebop_dsl.backends.registry import CompilerView
+    from bebop_dsl.treefile import dumps
 
     warnings: list = []
     text = compiler.compile_to_text(domain, task, CompilerView(), warnings)
     _show_warnings(warnings)
+    if reuse_file:
+        import json
+
+        from bebop_dsl.compiler.reuse import reuse
+        from bebop_dsl.treefile import load_tree
+
+        tree, matches = reuse(json.loads(text), load_tree(reuse_file), reuse_width)
+        carried = [m for m in matches if m.parameters]
+        for match in carried:
+            click.echo(f"reused: {match}", err=True)
+        click.echo(f"reused: {len(matches)} nodes matched {reuse_file}, {sum(len(m.parameters) for m in carried)} "
+                   "values carried as defaults and priors", err=True)
+        text = dumps(tree)
     if output is None:
         click.echo(text, nl=False)
     else:

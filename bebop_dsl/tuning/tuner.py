@@ -63,13 +63,16 @@ class TuneState:
     curve: CurveBuilder = field(default_factory=CurveBuilder)
 
 
-def _make_optimizer(space, config: TuneConfig, stage: int, priors: dict[str, Any] | None, workdir: Path):
+def _make_optimizer(space, config: TuneConfig, stage: int, priors: dict[str, Any] | None, workdir: Path,
+                    carried: set[str] = frozenset()):
     """Stage `stage`'s optimizer: bebop's (bo, random) or a peer library's (--search)."""
     if config.search in PEERS:
         return make_peer(config.search, space, seed=config.seed + 1000 * stage, design_start=config.design_start,
                          workdir=workdir)
-    if config.prior == "defaults" and priors is None:  # the tree's defaults as a πBO prior
+    if priors is None and config.prior == "defaults":  # the tree's defaults as a πBO prior
         priors = space.defaults()
+    elif priors is None and carried:  # values compile --reuse carried over from a tuned tree
+        priors = {name: value for name, value in space.defaults().items() if name in carried}
     return Optimizer(
         space,
         seed=config.seed + 1000 * stage,
@@ -136,8 +139,9 @@ class Tuner:
         if index > 0 and self.stages[-1].best_params:
             learned = set(self.stages[-1].names)  # subtrees nest: this covers every earlier stage
             priors = {n: v for n, v in self._full_values(self.stages[-1].best_params).items() if n in learned}
+        carried = {p["name"] for p in stage_tree["parameters"] if p.get("prior")}
         stage = _Stage(stage_tree, names, _make_optimizer(self.space.subspace(names), self.config, index, priors,
-                                                          self.out / "peer"))
+                                                          self.out / "peer", carried))
         self.stages.append(stage)
         return stage
 
