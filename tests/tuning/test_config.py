@@ -26,7 +26,7 @@ def test_every_bad_key_is_reported_with_its_position(tmp_path):
         load_config(path)
     text = err.value.render()
     assert f"{path}:1:1: error: unknown setting 'budget_stpes' (did you mean 'budget_steps'?)" in text
-    assert f"{path}:2:1: error: search must be one of bo, random, not 'genetic'" in text
+    assert f"{path}:2:1: error: search must be one of bo, random, optuna-tpe, smac, cmaes, not 'genetic'" in text
     assert f"{path}:3:1: error: seed takes int, not 'high'" in text
     assert f"{path}:4:1: error: workers must be at least 1, not -2" in text
 

@@ -1,6 +1,5 @@
 """The wipe primitive follows the markers left, nearest first, and wipes them all (robosuite's
 own Wipe success test); a scene without markers says so."""
-import numpy as np
 import pytest
 
 from bebop_dsl.backends.robosuite.backend import RobosuiteBackend
