@@ -19,8 +19,9 @@ from __future__ import annotations
 
 import difflib
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Iterable
+
+from bebop_dsl.limits import MAX_FILE_BYTES
 
 
 @dataclass(frozen=True)
@@ -45,8 +46,9 @@ class Diagnostic:
         lines = source.splitlines()
         if not 1 <= self.line <= len(lines):
             return head
-        text = lines[self.line - 1].expandtabs(4)
-        caret = " " * (col - 1) + "^"
+        line = lines[self.line - 1]
+        text = line.expandtabs(4)
+        caret = " " * len(line[: col - 1].expandtabs(4)) + "^"  # the column counts a tab as one character
         return f"{head}\n    {text}\n    {caret}"
 
 
@@ -85,18 +87,32 @@ class BebopError(Exception):
         return self.render()
 
 
-def read_text(path: str) -> str:
-    """Read a user file, turning every I/O problem into a BebopError about that file."""
+def read_bytes(path: str) -> bytes:
+    """Read a user file's bytes, at most MAX_FILE_BYTES; every I/O problem is a BebopError."""
     try:
-        return Path(path).read_text(encoding="utf-8-sig")  # a byte-order mark is not part of the text
+        with open(path, "rb") as f:
+            data = f.read(MAX_FILE_BYTES + 1)  # read no more than the limit, even from a pipe
     except FileNotFoundError:
         raise BebopError([Diagnostic(path, None, None, "no such file")]) from None
     except IsADirectoryError:
         raise BebopError([Diagnostic(path, None, None, "is a directory, expected a file")]) from None
-    except UnicodeDecodeError as err:
-        raise BebopError([Diagnostic(path, None, None, f"not UTF-8 text ({err.reason} at byte {err.start})")]) from None
     except OSError as err:
         raise BebopError([Diagnostic(path, None, None, f"cannot read: {err.strerror}")]) from None
+    if len(data) > MAX_FILE_BYTES:
+        raise BebopError([Diagnostic(path, None, None, f"larger than {MAX_FILE_BYTES // (1024 * 1024)} MiB, the limit "
+                                                       "for a bebop input file (docs/limits.md)")])
+    return data
+
+
+def read_text(path: str) -> str:
+    """Read a user file as UTF-8 text (see :func:`read_bytes`)."""
+    data = read_bytes(path)
+    try:
+        return data.decode("utf-8-sig")  # a byte-order mark is not part of the text
+    except UnicodeDecodeError as err:
+        line = data.count(b"\n", 0, err.start) + 1
+        col = err.start - (data.rfind(b"\n", 0, err.start) + 1) + 1
+        raise BebopError([Diagnostic(path, line, col, f"not UTF-8 text ({err.reason} at byte {err.start})")]) from None
 
 
 def did_you_mean(name: str, known) -> str:

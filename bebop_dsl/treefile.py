@@ -1,23 +1,30 @@
 """Read, validate and write tree.json files (docs/tree-format.md).
 
 :func:`load_tree` is the one way the runtime and ``bebop show`` read a compiled tree, and
-:func:`dumps` / :func:`dump_tree` the one way every command writes one. :func:`load_tree`
-refuses anything that is not a valid format-1 tree with a :class:`BebopError` saying
-where the problem is (the JSON path inside the file), so a hand-edited or truncated tree
-never reaches the simulator.
+:func:`dumps` / :func:`dump_tree` the one way every command writes one. :func:`validate_tree`
+is the one check of a tree wherever it comes from (the compiler's output, a hand-edited file,
+``bebop import``): a tree that is not a valid format-1 tree is refused with a
+:class:`BebopError` at the line and column of each problem, so a hand-edited, imported or
+truncated tree never reaches the simulator or the optimizer.
 """
 from __future__ import annotations
 
 import json
+import math
 import re
 from functools import lru_cache
 from pathlib import Path
+from typing import Any, Callable
 
 import jsonschema
 
-from bebop_dsl.errors import BebopError, Diagnostic, read_text
+from bebop_dsl.errors import BebopError, Diagnostic, did_you_mean, read_text
+from bebop_dsl.jsonfile import dotted, json_position, non_finite, parse_json
 
 SCHEMA_PATH = Path(__file__).resolve().parent / "schema" / "tree.schema.json"
+
+Locate = Callable[[tuple], "tuple[int, int] | None"]
+"""Where a JSON path of a tree lies in the file it was read from: (line, col) or None."""
 
 
 @lru_cache(maxsize=1)
@@ -26,50 +33,165 @@ def _validator():
     return jsonschema.Draft202012Validator(schema)
 
 
-def _where(error) -> str:
-    parts = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in error.absolute_path)
-    return parts[1:] if parts.startswith(".") else parts or "(top level)"
-
-
-def validate_tree(doc, path: str = "<tree>") -> dict:
-    """Validate a parsed tree document; raise BebopError listing the problems."""
+def validate_tree(doc, path: str = "<tree>", text: str | None = None, locate: Locate | None = None) -> dict:
+    """Check a parsed tree document: its shape (the JSON schema), then its meaning (finite
+    numbers, bounds, defaults, std, vec3 groups, references). BebopError lists the problems,
+    each at its line and column when ``text`` (the file's JSON) or ``locate`` (a JSON path to
+    (line, col), for a tree read from another format) can place it."""
     if isinstance(doc, dict) and doc.get("format") == "bebop-tree" and doc.get("version") not in (None, 1):
         raise BebopError([Diagnostic(path, None, None,
                                      f"tree format version {doc.get('version')!r} is not supported "
                                      "(this bebop reads version 1); recompile with `bebop compile`")])
+    problems = _schema_problems(doc) or _meaning_problems(doc)
+    if not problems:
+        return doc
+    if locate is None:
+        locate = (lambda where: json_position(text, where)) if text is not None else (lambda where: None)
+    diagnostics = [Diagnostic(path, *(locate(where) or (None, None)), f"invalid tree at {dotted(where)}: {message}")
+                   for where, message in problems[:10]]
+    raise BebopError(diagnostics, {path: text} if text is not None else None)
+
+
+def _schema_problems(doc) -> list[tuple[tuple, str]]:
     errors = sorted(_validator().iter_errors(doc), key=lambda e: list(map(str, e.absolute_path)))
-    if errors:
-        diagnostics = []
-        for e in errors[:10]:
-            best = jsonschema.exceptions.best_match([e])
-            diagnostics.append(Diagnostic(path, None, None, f"invalid tree at {_where(best)}: {best.message}"))
-        raise BebopError(diagnostics)
-    ids = set()
-    stack = [doc["root"]]
-    while stack:
-        node = stack.pop()
+    problems = []
+    for error in errors:
+        best = jsonschema.exceptions.best_match([error])
+        problems.append((tuple(best.absolute_path), best.message))
+    return problems
+
+
+def _meaning_problems(doc: dict) -> list[tuple[tuple, str]]:
+    """What the schema cannot say, on a document of the right shape."""
+    problems = [(where, f"{value!r} is not a finite number") for where, value in non_finite(doc)]
+    if problems:
+        return problems
+    ids: set[str] = set()
+    for where, node in walk_nodes(doc["root"], ("root",)):
         if node["id"] in ids:
-            raise BebopError([Diagnostic(path, None, None, f"invalid tree: duplicate node id {node['id']}")])
+            problems.append(((*where, "id"), f"duplicate node id {node['id']}"))
         ids.add(node["id"])
-        stack.extend(node.get("children", []))
-    for p in doc["parameters"]:
-        if p["node"] not in ids:
-            raise BebopError([Diagnostic(path, None, None,
-                                         f"invalid tree: parameter {p['name']} names unknown node {p['node']}")])
-    return doc
+    names: set[str] = set()
+    groups: dict[str, list[str]] = {}
+    for i, spec in enumerate(doc["parameters"]):
+        where = ("parameters", i)
+        if spec["name"] in names:
+            problems.append(((*where, "name"), f"parameter {spec['name']} is listed twice"))
+        names.add(spec["name"])
+        groups.setdefault(spec["group"], []).append(spec["name"])
+        if spec["node"] not in ids:
+            problems.append(((*where, "node"), f"parameter {spec['name']} names unknown node {spec['node']}"))
+        problems += [((*where, key), message) for key, message in _spec_problems(spec)]
+    for i, spec in enumerate(doc["parameters"]):
+        members = groups[spec["group"]]
+        if members != [spec["group"]] and members != [f"{spec['group']}.{axis}" for axis in "xyz"]:
+            problems.append((("parameters", i, "group"), f"parameter group {spec['group']} has members "
+                             f"{', '.join(members)}; a group is one scalar, or a vec3's .x, .y and .z in that order"))
+            groups[spec["group"]] = [spec["group"]]  # reported once
+    objects = set(doc["objects"]) | {"none"}
+    for where, expr in _expressions(doc):
+        if "param" in expr and expr["param"] not in names and expr["param"] not in groups:
+            problems.append((where, f"unknown parameter {expr['param']!r}{did_you_mean(expr['param'], names | set(groups))}"))
+        if "obj" in expr and expr["obj"] not in objects:
+            problems.append((where, f"unknown object {expr['obj']!r}{did_you_mean(expr['obj'], objects)} "
+                                    f"(objects: {', '.join(sorted(objects))})"))
+    return problems
 
 
-def key_position(text: str, dotted: str) -> tuple[int, int] | None:
-    """(line, col) of the member a dotted key names ("env.lift_height": the "lift_height" key
-    inside the top-level "env" object) in a tree.json text, None when it is not there. A plain
-    text scan (the first match after the enclosing key), enough for the compiler's layout."""
-    at = 0
-    for part in dotted.split("."):
-        found = re.compile(r'"%s"\s*:' % re.escape(part)).search(text, at)
-        if found is None:
+def _spec_problems(spec: dict) -> list[tuple[str, str]]:
+    """(key, problem) of one parameter entry's own fields."""
+    name, kind = spec["name"], spec["type"]
+    low, high = spec.get("low"), spec.get("high")
+    if low is not None and high is not None and low > high:
+        return [("low", f"{name}: low {low!r} is above high {high!r}")]
+    if kind == "integer":
+        for key in ("low", "high"):
+            if spec.get(key) is not None and spec[key] != int(spec[key]):
+                return [(key, f"{name} is an integer parameter, its {key} cannot be {spec[key]!r}")]
+    if kind == "ordinal":
+        values = spec["values"]
+        if not values or values != sorted(set(values)):
+            return [("values", f"{name}: ordinal values must be at least one, increasing, got {values!r}")]
+    if kind == "categorical" and (not spec["choices"] or len(set(spec["choices"])) != len(spec["choices"])):
+        return [("choices", f"{name}: categorical choices must be at least one, all different")]
+    if spec.get("learnable", True) and "std" in spec and not spec["std"] > 0:
+        return [("std", f"{name}: std must be positive, not {spec['std']!r}")]
+    problem = value_problem(spec, spec["default"])
+    return [("default", problem)] if problem else []
+
+
+def value_problem(spec: dict, value: Any) -> str | None:
+    """Why ``value`` cannot be the value of the parameter ``spec`` (an entry of a tree's
+    parameters), or None: the one rule for defaults, params files and ``--set``."""
+    name, kind = spec["name"], spec["type"]
+    if kind == "categorical":
+        if isinstance(value, str) and value in spec["choices"]:
             return None
-        at = found.start()
-    return _line_col(text, at)
+        return f"{name} must be one of {', '.join(map(str, spec['choices']))}, not {value!r}"
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        return f"{name} takes a number, not {value!r}"
+    if kind == "integer" and value != int(value):
+        return f"{name} takes an integer, not {value!r}"
+    if kind == "ordinal":
+        if value not in spec["values"]:
+            return f"{name} must be one of {', '.join(map(repr, spec['values']))}, not {value!r}"
+        return None
+    low, high = spec.get("low"), spec.get("high")
+    if low is not None and high is not None and not (low <= value <= high):
+        return f"{name} = {value!r} is outside its bounds {low!r} .. {high!r}"
+    return None
+
+
+def walk_nodes(node: dict, where: tuple = ()):
+    """(JSON path, node) of every node of a tree, depth first, without recursion."""
+    stack = [(where, node)]
+    while stack:
+        at, current = stack.pop()
+        yield at, current
+        children = current.get("children", [])
+        stack.extend(((*at, "children", i), child) for i, child in reversed(list(enumerate(children))))
+
+
+def _expressions(doc: dict):
+    """(JSON path, expression) of every expression and sub-expression in the tree."""
+    stack = []
+    for where, node in walk_nodes(doc["root"], ("root",)):
+        if "check" in node:
+            stack.append(((*where, "check"), node["check"]))
+        stack.extend(((*where, "inputs", key), e) for key, e in node.get("inputs", {}).items())
+        stack.extend(((*where, "post", i), e) for i, e in enumerate(node.get("post", [])))
+    for primitive, regions in doc["affordances"].items():
+        stack.extend((("affordances", primitive, i, "center"), r["center"]) for i, r in enumerate(regions))
+    while stack:
+        where, expr = stack.pop()
+        yield where, expr
+        for key in ("args", "vec"):
+            stack.extend(((*where, key, i), e) for i, e in enumerate(expr.get(key, [])))
+        if "of" in expr:
+            stack.append(((*where, "of"), expr["of"]))
+
+
+def node_at(doc: dict, where: tuple) -> str | None:
+    """The id of the node a JSON path lies in (a parameter's node for parameters[i]), or None."""
+    if len(where) >= 2 and where[0] == "parameters":
+        spec = doc["parameters"][where[1]]
+        return spec.get("node") if isinstance(spec, dict) else None
+    if not where or where[0] != "root":
+        return None
+    node, found, at = doc["root"], None, 1
+    while isinstance(node, dict):
+        found = node.get("id", found)
+        if at + 1 < len(where) and where[at] == "children":
+            node, at = node["children"][where[at + 1]], at + 2
+        else:
+            break
+    return found
+
+
+def key_position(text: str, dotted_key: str) -> tuple[int, int] | None:
+    """(line, col) of the member a dotted key names ("env.lift_height": the "lift_height" key
+    inside the top-level "env" object) in a tree.json text, None when it is not there."""
+    return json_position(text, dotted_key.split("."))
 
 
 def node_position(text: str, node_id: str) -> tuple[int, int] | None:
@@ -86,18 +208,13 @@ def load_tree(path) -> dict:
     """Read, parse and validate a tree.json file; BebopError on any problem."""
     shown = str(path)
     text = read_text(shown)
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as err:
-        raise BebopError([Diagnostic(shown, err.lineno, err.colno, f"not valid JSON: {err.msg}")],
-                         {shown: text}) from None
-    return validate_tree(doc, shown)
+    return validate_tree(parse_json(text, shown), shown, text)
 
 
 def dumps(doc: dict) -> str:
     """The canonical text of a tree.json document: sorted keys, two-space indent, UTF-8 kept
     as is, a trailing newline. Compiling the same files twice gives the same bytes."""
-    return json.dumps(doc, indent=2, sort_keys=True, ensure_ascii=False) + "\n"
+    return json.dumps(doc, indent=2, sort_keys=True, ensure_ascii=False, allow_nan=False) + "\n"
 
 
 def dump_tree(doc: dict, path) -> None:

@@ -18,7 +18,7 @@ from bebop_dsl.compiler.expand import expand
 from bebop_dsl.compiler.parse import parse_domain, parse_task
 from bebop_dsl.compiler.plan import plan
 from bebop_dsl.compiler.trim import trim
-from bebop_dsl.treefile import dumps
+from bebop_dsl.treefile import dumps, validate_tree
 
 
 @dataclass(frozen=True)
@@ -62,9 +62,13 @@ def compile_texts(sources: Sources, check_env: EnvCheck | None = None) -> dict:
         planned = trim(plan(domain, task), domain)
     except BebopError as err:
         raise _with_sources(err, sources) from None
-    root = expand(planned, domain, task)
-    return emit_tree(root, domain, task, sources.domain_text.encode("utf-8"), sources.task_text.encode("utf-8"),
-                     {"domain": sources.domain_path, "task": sources.task_path})
+    try:
+        root = expand(planned, domain, task)
+    except BebopError as err:
+        raise _with_sources(err, sources) from None
+    doc = emit_tree(root, domain, task, sources.domain_text.encode("utf-8"), sources.task_text.encode("utf-8"),
+                    {"domain": sources.domain_path, "task": sources.task_path})
+    return validate_tree(doc, sources.task_path)  # the compiler writes nothing a reader of tree.json refuses
 
 
 def read_sources(domain_path: str, task_path: str | None = None) -> Sources:

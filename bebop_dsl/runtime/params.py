@@ -7,8 +7,6 @@ pointing at the file (or the `--set` text) and column where it happened.
 """
 from __future__ import annotations
 
-import json
-import math
 import re
 from pathlib import Path
 from typing import Any, Iterable, Mapping
@@ -16,6 +14,8 @@ from typing import Any, Iterable, Mapping
 import numpy as np
 
 from bebop_dsl.errors import BebopError, Diagnostic, did_you_mean, read_text
+from bebop_dsl.jsonfile import json_position, parse_json
+from bebop_dsl.treefile import value_problem
 
 
 class ParameterValues:
@@ -52,24 +52,7 @@ class ParameterValues:
 
     def problem(self, name: str, value: Any) -> str | None:
         """Why `value` is not acceptable for scalar parameter `name` (None when it is)."""
-        spec = self.specs[name]
-        kind = spec["type"]
-        if kind == "categorical":
-            if value not in spec["choices"]:
-                return f"{name} must be one of {', '.join(map(str, spec['choices']))}, not {value!r}"
-            return None
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            return f"{name} takes a number, not {value!r}"
-        if kind == "integer" and value != int(value):
-            return f"{name} takes an integer, not {value!r}"
-        if kind == "ordinal":
-            if value not in spec["values"]:
-                return f"{name} must be one of {', '.join(map(repr, spec['values']))}, not {value!r}"
-            return None
-        low, high = spec.get("low"), spec.get("high")
-        if low is not None and high is not None and not (low <= value <= high):
-            return f"{name} = {value!r} is outside its bounds {low!r} .. {high!r}"
-        return None
+        return value_problem(self.specs[name], value)
 
     def assign(self, name: str, value: Any) -> list[str]:
         """Set a scalar or a group; returns the problems found (nothing is set if any)."""
@@ -93,34 +76,22 @@ class ParameterValues:
 # --- params files -----------------------------------------------------------------------
 
 def load_params_file(path: str | Path, values: ParameterValues) -> None:
-    """Apply a JSON params file: {"name": value, ...}; a tuned.json/best.json may wrap it
-    as {"parameters": {...}} or {"params": {...}}."""
+    """Apply a JSON params file: {"name": value, ...}; a best.json wraps it as {"params": {...}}."""
     path = str(path)
     text = read_text(path)
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise BebopError([Diagnostic(path, exc.lineno, exc.colno, f"invalid JSON: {exc.msg}")]) from None
+    data = parse_json(text, path)
+    within: tuple[str, ...] = ()
     if isinstance(data, dict) and "params" in data and isinstance(data["params"], dict):
-        data = data["params"]
+        data, within = data["params"], ("params",)
     if not isinstance(data, dict):
-        raise BebopError([Diagnostic(path, 1, 1, "a params file is a JSON object {\"name\": value, ...}")])
+        raise BebopError([Diagnostic(path, 1, 1, "a params file is a JSON object {\"name\": value, ...}")], {path: text})
     diagnostics = []
     for name, value in data.items():
         for problem in values.assign(name, value):
-            line, col = _locate_key(text, name)
+            line, col = json_position(text, (*within, name)) or (1, 1)
             diagnostics.append(Diagnostic(path, line, col, problem))
     if diagnostics:
-        raise BebopError(diagnostics)
-
-
-def _locate_key(text: str, key: str) -> tuple[int, int]:
-    index = text.find(json.dumps(key))
-    if index < 0:
-        return 1, 1
-    line = text.count("\n", 0, index) + 1
-    col = index - (text.rfind("\n", 0, index) + 1) + 1
-    return line, col
+        raise BebopError(diagnostics, {path: text})
 
 
 # --- --set NAME=VALUE ------------------------------------------------------------------

@@ -1,6 +1,7 @@
 """Exit codes, messages and the schema check, through click's CliRunner and a subprocess."""
 import pytest
 import json
+import re
 import subprocess
 import sys
 
@@ -92,7 +93,7 @@ def test_broken_tree_is_refused(tmp_path):
     broken.write_text(json.dumps(doc))
     result = run("show", str(broken))
     assert result.exit_code == 2
-    assert f"{broken}: error: invalid tree at " in result.output
+    assert re.search(rf"{re.escape(str(broken))}:1:\d+: error: invalid tree at ", result.output)  # at the member
     assert "'primitive' is a required property" in result.output
     assert "parameters[0].type" in result.output
     truncated = tmp_path / "truncated.json"

@@ -47,4 +47,4 @@ def test_params_file_errors_point_at_the_key(tmp_path):
     path.write_text('{"grasp[0].yaw": }')
     with pytest.raises(BebopError) as err:
         load_params_file(path, values)
-    assert f"{path}:1:18: error: invalid JSON" in err.value.render()
+    assert f"{path}:1:18: error: not valid JSON" in err.value.render()

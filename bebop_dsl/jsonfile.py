@@ -1,0 +1,128 @@
+"""JSON a user wrote or edited (tree.json, params files): parsed with positioned errors, a
+nesting limit and finite numbers only, and the line and column of any member.
+
+Python's json module reads ``NaN`` and ``Infinity`` (and ``1e400`` as infinity), which are not
+JSON, and raises RecursionError on deep nesting; :func:`parse_json` refuses both at their
+line and column. :func:`json_position` finds where a member (``["parameters", 4, "default"]``)
+is in the text, so a problem found in the parsed document can be shown at its line.
+"""
+from __future__ import annotations
+
+import json
+import math
+import re
+from json.decoder import scanstring
+from typing import Any, Sequence
+
+from bebop_dsl.errors import BebopError, Diagnostic
+from bebop_dsl.limits import MAX_JSON_DEPTH
+
+JsonPath = Sequence[str | int]
+
+# A string (skipped whole, brackets inside it do not count) or a bracket.
+_BRACKETS = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"|[\[\]{}]')
+_SPACE = re.compile(r"[ \t\n\r]*")
+
+
+def parse_json(text: str, path: str) -> Any:
+    """The document in ``text`` (the file ``path``); BebopError at the line and column of a
+    syntax error, of nesting past MAX_JSON_DEPTH, or of a number that is not finite."""
+    deep = _too_deep(text)
+    if deep is not None:
+        raise _error(path, text, deep, f"nested deeper than {MAX_JSON_DEPTH} levels, the limit for a JSON file "
+                                       "(docs/limits.md)")
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise BebopError([Diagnostic(path, err.lineno, err.colno, f"not valid JSON: {err.msg}")], {path: text}) from None
+    for where, value in non_finite(doc):
+        at = json_position(text, where)
+        raise BebopError([Diagnostic(path, *(at or (None, None)),
+                                     f"{dotted(where)} is {value!r}: JSON numbers must be finite")], {path: text})
+    return doc
+
+
+def non_finite(doc: Any, where: tuple = ()):
+    """(path, value) of every number in ``doc`` that is NaN or infinite."""
+    stack = [(where, doc)]
+    while stack:
+        at, value = stack.pop()
+        if isinstance(value, float) and not math.isfinite(value):
+            yield at, value
+        elif isinstance(value, dict):
+            stack.extend(((*at, k), v) for k, v in reversed(value.items()))
+        elif isinstance(value, list):
+            stack.extend(((*at, i), v) for i, v in reversed(list(enumerate(value))))
+
+
+def dotted(where: JsonPath) -> str:
+    """``parameters[4].default`` for ``["parameters", 4, "default"]``."""
+    text = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in where)
+    return text[1:] if text.startswith(".") else text or "(top level)"
+
+
+def json_position(text: str, where: JsonPath) -> tuple[int, int] | None:
+    """(line, col) of the member ``where`` names in the JSON ``text``: an object member's key,
+    an array element's first character. None when the text does not have it."""
+    try:
+        return _line_col(text, _offset(text, where))
+    except (ValueError, IndexError, LookupError):
+        return None
+
+
+def _offset(text: str, where: JsonPath) -> int:
+    decoder = json.JSONDecoder()
+    at = _SPACE.match(text, 0).end()
+    found = at
+    for part in where:
+        if isinstance(part, str) and text[at] == "{":
+            at = _SPACE.match(text, at + 1).end()
+            while True:
+                if text[at] != '"':
+                    raise LookupError(part)
+                found = at
+                key, at = scanstring(text, at + 1)
+                at = _SPACE.match(text, at).end()
+                at = _SPACE.match(text, at + 1).end()  # past the colon
+                if key == part:
+                    break
+                at = _next_member(decoder, text, at)
+        elif isinstance(part, int) and text[at] == "[":
+            at = _SPACE.match(text, at + 1).end()
+            for _ in range(part):
+                at = _next_member(decoder, text, at)
+            found = at
+        else:
+            raise LookupError(part)
+    return found
+
+
+def _next_member(decoder: json.JSONDecoder, text: str, at: int) -> int:
+    """Past the value at ``at`` and its comma, at the next member."""
+    _, at = decoder.raw_decode(text, at)
+    at = _SPACE.match(text, at).end()
+    if text[at] != ",":
+        raise LookupError("no further member")
+    return _SPACE.match(text, at + 1).end()
+
+
+def _too_deep(text: str) -> int | None:
+    """Offset of the first bracket past MAX_JSON_DEPTH, or None."""
+    depth = 0
+    for match in _BRACKETS.finditer(text):
+        char = match.group()
+        if char in "[{":
+            depth += 1
+            if depth > MAX_JSON_DEPTH:
+                return match.start()
+        elif char in "]}":
+            depth -= 1
+    return None
+
+
+def _line_col(text: str, at: int) -> tuple[int, int]:
+    return text.count("\n", 0, at) + 1, at - (text.rfind("\n", 0, at) + 1) + 1
+
+
+def _error(path: str, text: str, at: int, message: str) -> BebopError:
+    return BebopError([Diagnostic(path, *_line_col(text, at), message)], {path: text})

@@ -1,0 +1,32 @@
+"""Resource limits on what bebop reads and builds, each defined once (docs/limits.md).
+
+An input past a limit is refused with a positioned error (exit 2) instead of exhausting
+memory, time or Python's stack. The values leave a wide margin over real tasks: the eight
+shipped tasks have files under 10 kB, trees at most 5 levels deep with at most 10 nodes,
+and expressions at most 6 deep.
+"""
+
+MAX_FILE_BYTES = 8 * 1024 * 1024
+"""Any file bebop reads as text: domain, goal, tree.json, params, tune.yaml, BT.CPP XML."""
+
+MAX_EXPR_DEPTH = 32
+"""Nesting of one expression in a domain or goal file: `not not x` is 3, `((a + b) * c)` 3."""
+
+MAX_PARSE_DEPTH = 200
+"""Nesting of the parse of a domain or goal file (brackets, bodies, operators together)."""
+
+MAX_TREE_DEPTH = 64
+"""Levels of a planned or expanded tree (the root is level 1)."""
+
+MAX_TREE_NODES = 10_000
+"""Nodes of a compiled tree after composites and `repeat` are expanded."""
+
+MAX_PLAN_VISITS = 200_000
+"""Node visits the planner may make over all its ticks (its work on one task)."""
+
+MAX_JSON_DEPTH = 200
+"""Nesting of arrays and objects in a JSON file (tree.json, params); a tree at
+MAX_TREE_DEPTH with expressions at MAX_EXPR_DEPTH needs about 195."""
+
+MAX_XML_DEPTH = MAX_TREE_DEPTH + 2
+"""Element nesting of a BT.CPP XML file: <root>, <BehaviorTree>, then the tree."""
