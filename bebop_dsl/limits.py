@@ -6,7 +6,7 @@ shipped tasks have files under 10 kB, trees at most 5 levels deep with at most 1
 and expressions at most 6 deep.
 """
 
-MAX_FILE_BYTES = 8 * 1024 * 1024
+MAX_FILE_BYTES = 16 * 1024 * 1024
 """Any file bebop reads as text: domain, goal, tree.json, params, tune.yaml, BT.CPP XML."""
 
 MAX_EXPR_DEPTH = 32
@@ -18,7 +18,7 @@ MAX_PARSE_DEPTH = 200
 MAX_TREE_DEPTH = 64
 """Levels of a planned or expanded tree (the root is level 1)."""
 
-MAX_TREE_NODES = 10_000
+MAX_TREE_NODES = 2_000
 """Nodes of a compiled tree after composites and `repeat` are expanded."""
 
 MAX_PLAN_VISITS = 200_000

@@ -12,6 +12,8 @@ where ``SPEC`` is a :class:`BackendSpec`. Code can also call :func:`register` di
 """
 from __future__ import annotations
 
+import logging
+import os
 from importlib import metadata
 from typing import Callable
 
@@ -29,6 +31,10 @@ def _toy_spec() -> BackendSpec:
 def _robosuite_spec() -> BackendSpec:
     from bebop_dsl.backends.robosuite import SPEC
 
+    if not os.environ.get("BEBOP_VERBOSE"):  # set by `bebop --verbose` and `--debug`; spawned workers inherit it
+        # robosuite logs set-up advice on import (no private macros file, no robosuite_models, no
+        # mink) at WARNING on its own logger; none of it concerns a bebop user. Errors still show.
+        logging.getLogger("robosuite_logs").addFilter(lambda record: record.levelno >= logging.ERROR)
     return SPEC
 
 

@@ -7,6 +7,7 @@ traceback only with ``bebop --debug ...``), 130 interrupted. Every command gets 
 """
 from __future__ import annotations
 
+import os
 import traceback
 
 import click
@@ -43,10 +44,11 @@ class BebopGroup(click.Group):
 
 
 @click.group(cls=BebopGroup, context_settings={"help_option_names": ["-h", "--help"]})
-@click.option("--debug", is_flag=True, help="Print a traceback on internal errors.")
+@click.option("--debug", is_flag=True, help="Print a traceback on internal errors (implies --verbose).")
+@click.option("--verbose", "-v", is_flag=True, help="Also show the simulator's own start-up warnings.")
 @click.version_option(__version__, prog_name="bebop")
 @click.pass_context
-def cli(ctx: click.Context, debug: bool) -> None:
+def cli(ctx: click.Context, debug: bool, verbose: bool) -> None:
     """Turn a robot task description into a behavior-tree policy (BeBOP).
 
     \b
@@ -59,6 +61,8 @@ def cli(ctx: click.Context, debug: bool) -> None:
     """
     ctx.ensure_object(dict)
     ctx.obj["debug"] = debug
+    if debug or verbose:
+        os.environ["BEBOP_VERBOSE"] = "1"  # read where the backend is loaded, here and in worker processes
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 import click
 
 from bebop_dsl.cli.common import echo_or_write, load_tree, parameter_values
-from bebop_dsl.errors import BebopError, Diagnostic, read_text
+from bebop_dsl.errors import BebopError, Diagnostic, read_bytes
 
 
 @click.command("export")
@@ -43,17 +43,20 @@ def import_command(xml_file: str, tree_file: str | None, output: str | None) -> 
     Example:
       bebop import lift.xml --tree lift.json -o lift-edited.json
     """
-    from bebop_dsl.interop.btcpp import BTCPPFormatError, import_btcpp
-    from bebop_dsl.treefile import dumps, validate_tree
+    from bebop_dsl.interop.btcpp import BTCPPFormatError, import_btcpp, node_positions
+    from bebop_dsl.treefile import dumps, node_at, validate_tree
 
     original = load_tree(tree_file) if tree_file else None
-    text = read_text(xml_file)
+    data = read_bytes(xml_file)  # bytes: the XML declaration says how they are encoded
+    text = data.decode("utf-8", errors="replace")  # for quoting lines in messages
     try:
-        doc = import_btcpp(text, original)
+        doc = import_btcpp(data, original)
     except BTCPPFormatError as err:
-        raise BebopError([Diagnostic(xml_file, None, None, str(err))]) from None
-    if original is not None:
-        validate_tree(doc, xml_file)
+        line, col = err.position or (None, None)
+        raise BebopError([Diagnostic(xml_file, line, col, str(err))], {xml_file: text}) from None
+    if original is not None:  # a skeleton (no --tree) is for reading, not running
+        where = node_positions(data)
+        validate_tree(doc, xml_file, text, locate=lambda path: where.get(node_at(doc, path)))
     echo_or_write(output, dumps(doc))
 
 

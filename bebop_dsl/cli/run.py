@@ -7,6 +7,7 @@ import click
 
 from bebop_dsl.backends.protocol import BackendConfigError
 from bebop_dsl.cli.common import load_tree, parameter_values, tree_error
+from bebop_dsl.cli.progress import EpisodeProgress
 
 
 def _policy(tree: dict, tree_path: str, values, use_affordances: bool, render: bool = False):
@@ -75,9 +76,11 @@ def run_command(tree_path, episodes, seed, params_file, assignments, no_affordan
         policy = _policy(tree, tree_path, values, not no_affordances)
         results = []
         try:
-            for episode_seed in seeds:
-                results.append(policy.run_episode(episode_seed))
-                show(results[-1])
+            with EpisodeProgress(len(seeds), enabled=not as_json) as progress:
+                for episode_seed in seeds:
+                    results.append(policy.run_episode(episode_seed))
+                    show(results[-1])
+                    progress.advance()
         finally:
             policy.close()
     summary = summarize(results)

@@ -12,6 +12,7 @@ import click
 from bebop_dsl.backends.protocol import BackendConfigError
 from bebop_dsl.cli.app import INTERRUPTED
 from bebop_dsl.cli.common import load_tree, tree_error
+from bebop_dsl.cli.progress import TuneProgress
 from bebop_dsl.tuning import config as tune_config
 
 
@@ -26,24 +27,6 @@ def _stop_like_ctrl_c() -> None:
 
     signal.signal(signal.SIGTERM, interrupt)
     signal.signal(signal.SIGINT, signal.default_int_handler)
-
-
-def _progress(quiet: bool):
-    def show(record: dict) -> None:
-        if quiet:
-            return
-        validation = record.get("best_validation") or {}
-        val = f"{validation['success_rate']:.0%}" if validation else "-"
-        mark = "  new best, validated" if record.get("validation") else ""
-        best = record.get("best_value")
-        click.echo(
-            f"eval {record['index'] + 1:>4}  stage {record['stage']}  steps {record['cum_steps']:>8,}  "
-            f"reward {record['value']:>9.2f}  best {best if best is None else round(best, 2)!s:>9}  "
-            f"validation {val:>4}{mark}",
-            err=True,
-        )
-
-    return show
 
 
 def _check(name: str):
@@ -117,13 +100,15 @@ def tune_command(tree_path, out_dir, resume_dir, config_file, as_json, quiet, **
     config = base.replace(**settings)
     tree = load_tree(tree_path)
     out_dir = out_dir or f"runs/{tree.get('task', 'tree')}-{config.seed}"
+    progress = TuneProgress(config, tree.get("task", "tree"), quiet=quiet or as_json)
     try:
-        tuner = Tuner(tree, out_dir, config, progress=_progress(quiet or as_json))
+        tuner = Tuner(tree, out_dir, config, progress=progress)
     except BackendConfigError as exc:
         raise tree_error(tree_path, exc) from None
     _stop_like_ctrl_c()
     try:
-        summary = tuner.run(resume=bool(resume_dir))
+        with progress:
+            summary = tuner.run(resume=bool(resume_dir))
     except BackendConfigError as exc:
         raise tree_error(tree_path, exc) from None
     except KeyboardInterrupt:
@@ -144,7 +129,7 @@ def tune_command(tree_path, out_dir, resume_dir, config_file, as_json, quiet, **
                    f"(mean reward {validation['mean_dense_reward']:.1f}) over {validation['episodes']} held-out seeds")
     if summary["steps_to_95"] is not None:
         click.echo(f"solved (≥ 95 % validation success) after {summary['steps_to_95']:,} training steps")
-    if summary["evaluations"]:
+    if (Path(out_dir) / "tuned.json").exists():  # not before a whole-tree evaluation (a first cascade stage has none)
         click.echo(f"tuned tree: {out_dir}/tuned.json   (bebop run {out_dir}/tuned.json --episodes 20)")
 
 

@@ -10,7 +10,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from bebop_dsl.errors import BebopError, read_text
+from bebop_dsl.errors import BebopError, Diagnostic, read_text
+from bebop_dsl.limits import MAX_FILE_BYTES
 from bebop_dsl.compiler import model
 from bebop_dsl.compiler.check import EnvCheck, check_domain, check_task
 from bebop_dsl.compiler.emit import emit_tree
@@ -85,4 +86,8 @@ def compile_files(domain_path: str, task_path: str, check_env: EnvCheck | None =
 
 def compile_to_text(domain_path: str, task_path: str, check_env: EnvCheck | None = None) -> str:
     """Compile files to the canonical tree.json text."""
-    return dumps(compile_files(domain_path, task_path, check_env))
+    text = dumps(compile_files(domain_path, task_path, check_env))
+    if len(text.encode("utf-8")) > MAX_FILE_BYTES:  # every reader would refuse it
+        raise BebopError([Diagnostic(task_path, None, None, f"the compiled tree is larger than "
+                                     f"{MAX_FILE_BYTES // (1024 * 1024)} MiB, the limit for a tree.json (docs/limits.md)")])
+    return text

@@ -98,20 +98,28 @@ def param_entries(full: str, node_id: str, behavior: str, p: m.ParamDecl) -> lis
     lo, hi, default, std = _range_values(p)
     if p.kind == "vec3":
         out = []
+        widest = max(b - a for a, b in zip(lo, hi))
         for i, axis in enumerate("xyz"):
             a, b = lo[i], hi[i]
             d = default[i] if default is not None else (a + b) / 2
-            s = std if std is not None else (b - a) / 4
+            s = std if std is not None else _default_std(b - a, widest)
             out.append(dict(base, name=f"{full}.{axis}", type="real", low=float(a), high=float(b),
                             default=float(d), std=float(s)))
         return out
     if p.kind == "int":
         d = default if default is not None else round((lo + hi) / 2)
-        s = std if std is not None else (hi - lo) / 4
+        s = std if std is not None else _default_std(hi - lo, hi - lo)
         return [dict(base, name=full, type="integer", low=int(lo), high=int(hi), default=int(d), std=float(s))]
     d = default if default is not None else (lo + hi) / 2
-    s = std if std is not None else (hi - lo) / 4
+    s = std if std is not None else _default_std(hi - lo, hi - lo)
     return [dict(base, name=full, type="real", low=float(lo), high=float(hi), default=float(d), std=float(s))]
+
+
+def _default_std(width: float, widest: float) -> float:
+    """A quarter of the range. A flat axis (low = high: a value pinned, nothing to search, like a
+    push goal's height) still needs a positive prior width: a quarter of its vec3's widest axis,
+    or 1 when the whole parameter is a point (the value has no effect on a zero-width axis)."""
+    return width / 4 or widest / 4 or 1.0
 
 
 def _source(src) -> dict:

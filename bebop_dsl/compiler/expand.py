@@ -19,6 +19,8 @@ from dataclasses import dataclass, field, replace
 
 from bebop_dsl.compiler import model as m
 from bebop_dsl.compiler.model import literal_value
+from bebop_dsl.errors import BebopError, Diagnostic
+from bebop_dsl.limits import MAX_TREE_DEPTH, MAX_TREE_NODES
 from bebop_dsl.compiler.ground import Fact, GroundBehavior, bind_call, format_label
 from bebop_dsl.compiler.plan import PlanNode
 
@@ -47,10 +49,22 @@ class Expander:
 
     def __init__(self, domain: m.Domain, task: m.Task):
         self.domain, self.task = domain, task
+        self.nodes = 0
+        self.repeats: list[m.Pos] = []  # the `repeat`s being expanded, outermost first
+
+    def made(self, node: TreeNode) -> TreeNode:
+        """Count a new node; past MAX_TREE_NODES the expansion stops (`repeat` multiplies)."""
+        self.nodes += 1
+        if self.nodes > MAX_TREE_NODES:
+            path, pos = (self.domain.path, self.repeats[0]) if self.repeats else node.source
+            raise BebopError([Diagnostic(path, pos.line or None, pos.col or None,
+                                         f"the expanded tree has more than {MAX_TREE_NODES:,} nodes, the limit "
+                                         "(docs/limits.md)")])
+        return node
 
     def plan_node(self, p: PlanNode) -> TreeNode:
         if p.kind in ("sequence", "fallback"):
-            out = TreeNode(p.kind, p.kind, p.kind, p.source)
+            out = self.made(TreeNode(p.kind, p.kind, p.kind, p.source))
             out.children = self.splice(p.kind, [self.plan_node(c) for c in p.children])
             return out
         if p.kind == "condition":
@@ -85,8 +99,8 @@ class Expander:
         for decl in params:  # a label may show parameters at their defaults: "door angle > 0.3"
             label_values[decl.name] = literal_value(decl.default) if decl.default is not None else "?"
         label = format_label(cond.label, cond.name, label_values if cond.label else values)
-        return TreeNode("condition", cond.name, label, p.source, args=values,
-                        arg_types={a.name: a.type.kind for a in cond.args}, params=params, check=cond.check)
+        return self.made(TreeNode("condition", cond.name, label, p.source, args=values,
+                                  arg_types={a.name: a.type.kind for a in cond.args}, params=params, check=cond.check))
 
     def behavior(self, g: GroundBehavior) -> TreeNode:
         """Expand a ground planning behavior of any kind."""
@@ -103,11 +117,11 @@ class Expander:
         planner_view = alias or g     # what the planner chose: its posts, label and source
         label_of = alias if alias is not None and alias.decl.label is not None else g
         max_calls = (alias.decl.max_calls if alias is not None else None) or decl.max_calls or 1
-        return TreeNode("action", decl.name, format_label(label_of.decl.label, decl.name, label_of.binding),
-                        (self.domain.path, planner_view.decl.pos),
-                        args=dict(g.binding), arg_types={a.name: a.type.kind for a in decl.args},
-                        params=self.params(decl, alias.decl if alias is not None else None),
-                        run=decl.run, max_calls=max_calls, posts=planner_view.posts(self.domain))
+        return self.made(TreeNode("action", decl.name, format_label(label_of.decl.label, decl.name, label_of.binding),
+                                  (self.domain.path, planner_view.decl.pos),
+                                  args=dict(g.binding), arg_types={a.name: a.type.kind for a in decl.args},
+                                  params=self.params(decl, alias.decl if alias is not None else None),
+                                  run=decl.run, max_calls=max_calls, posts=planner_view.posts(self.domain)))
 
     def composite(self, g: GroundBehavior) -> TreeNode:
         node = self.body(g.decl.body, g)
@@ -118,7 +132,7 @@ class Expander:
         return node
 
     def body(self, item: m.BodySeq, g: GroundBehavior) -> TreeNode:
-        out = TreeNode(item.kind, item.kind, item.kind, (self.domain.path, item.pos))
+        out = self.made(TreeNode(item.kind, item.kind, item.kind, (self.domain.path, item.pos)))
         out.children = self.splice(item.kind, self.items(item.items, g))
         return out
 
@@ -126,8 +140,10 @@ class Expander:
         out = []
         for item in items:
             if isinstance(item, m.BodyRepeat):
+                self.repeats.append(item.pos)
                 for _ in range(item.count):
                     out.extend(self.items(item.items, g))
+                self.repeats.pop()
             elif isinstance(item, m.BodySeq):
                 out.append(self.body(item, g))
             else:
@@ -172,4 +188,18 @@ def expand(plan: PlanNode, domain: m.Domain, task: m.Task) -> TreeNode:
     """Turn the trimmed plan into the final tree."""
     root = Expander(domain, task).plan_node(plan)
     root.spliceable = False
+    check_depth(root)
     return root
+
+
+def check_depth(root: TreeNode) -> None:
+    """Refuse a tree deeper than MAX_TREE_DEPTH (composites nest), at its deepest node's source."""
+    stack = [(root, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > MAX_TREE_DEPTH:
+            path, pos = node.source
+            raise BebopError([Diagnostic(path, pos.line or None, pos.col or None,
+                                         f"the expanded tree is deeper than {MAX_TREE_DEPTH} levels, the limit "
+                                         "(docs/limits.md)")])
+        stack.extend((child, depth + 1) for child in node.children)

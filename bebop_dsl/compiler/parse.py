@@ -7,6 +7,7 @@ them into a :class:`~bebop_dsl.errors.BebopError` that says in words what was ex
 from __future__ import annotations
 
 import hashlib
+import math
 import os
 from functools import lru_cache
 from pathlib import Path
@@ -17,6 +18,7 @@ from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput
 
 from bebop_dsl.errors import BebopError, Diagnostic
 from bebop_dsl.compiler import model as m
+from bebop_dsl.limits import MAX_EXPR_DEPTH, MAX_PARSE_DEPTH
 
 GRAMMAR_DIR = Path(__file__).resolve().parent.parent / "grammar"
 
@@ -65,7 +67,15 @@ def _pos_of(token) -> m.Pos:
 
 def _number(token: Token) -> int | float:
     text = str(token)
-    return float(text) if any(c in text for c in ".eE") else int(text)
+    try:
+        value = float(text) if any(c in text for c in ".eE") else int(text)
+    except ValueError:  # an integer of more than 4300 digits
+        value = math.inf
+    if not math.isfinite(value) or (isinstance(value, int) and abs(value) > 2 ** 53):
+        shown = text if len(text) <= 24 else text[:20] + "..."
+        raise _GrammarMisuse(token, f"the number {shown} is out of range (a bebop number is a finite double; "
+                                    "integers up to 2^53)")
+    return value
 
 
 class _Builder(Transformer):
@@ -78,6 +88,16 @@ class _Builder(Transformer):
     def __init__(self, path: str):
         super().__init__(visit_tokens=False)
         self.path = path
+        self._depths: dict[int, int] = {}  # id of a compound expression -> its nesting depth
+
+    def _nested(self, expr: m.Expr, *parts: m.Expr) -> m.Expr:
+        """``expr`` built from ``parts``; refused past MAX_EXPR_DEPTH (checking it would recurse)."""
+        depth = 1 + max((self._depths.get(id(p), 1) for p in parts), default=0)
+        if depth > MAX_EXPR_DEPTH:
+            raise _GrammarMisuse(expr.pos, f"expression nested deeper than {MAX_EXPR_DEPTH} levels, the limit "
+                                           "(docs/limits.md)")
+        self._depths[id(expr)] = depth
+        return expr
 
     def __default__(self, data, children, meta):
         name = str(data).rsplit("__", 1)[-1]
@@ -104,33 +124,34 @@ class _Builder(Transformer):
         return m.Name(str(c[0]), _pos_of(c[0]))
 
     def r_call(self, c, pos):
-        return m.Call(str(c[0]), tuple(x for x in c[1:] if x is not None), _pos_of(c[0]))
+        args = tuple(x for x in c[1:] if x is not None)
+        return self._nested(m.Call(str(c[0]), args, _pos_of(c[0])), *args)
 
     def r_vec(self, c, pos):
-        return m.Vec(tuple(c), pos)
+        return self._nested(m.Vec(tuple(c), pos), *c)
 
     def r_attr(self, c, pos):
-        return m.Attr(str(c[1]), c[0], _pos_of(c[1]))
+        return self._nested(m.Attr(str(c[1]), c[0], _pos_of(c[1])), c[0])
 
     def r_neg(self, c, pos):
         inner = c[0]
         if isinstance(inner, m.Num):  # -0.05 is a number, not an operation
             return m.Num(-inner.value, pos)
-        return m.Op("neg", (inner,), pos)
+        return self._nested(m.Op("neg", (inner,), pos), inner)
 
     def r_not_op(self, c, pos):
-        return m.Op("not", (c[0],), pos)
+        return self._nested(m.Op("not", (c[0],), pos), c[0])
 
     def _binary_chain(self, c, pos, op=None):
         # c = [a, OP, b, OP, c ...] for arithmetic; [a, b, c] for and/or (op given)
         if op is not None:
             result = c[0]
             for operand in c[1:]:
-                result = m.Op(op, (result, operand), pos)
+                result = self._nested(m.Op(op, (result, operand), pos), result, operand)
             return result
         result = c[0]
         for i in range(1, len(c), 2):
-            result = m.Op(str(c[i]), (result, c[i + 1]), _pos_of(c[i]))
+            result = self._nested(m.Op(str(c[i]), (result, c[i + 1]), _pos_of(c[i])), result, c[i + 1])
         return result
 
     def r_or_expr(self, c, pos):
@@ -365,11 +386,13 @@ class _Builder(Transformer):
 
 
 class _GrammarMisuse(Exception):
-    """A construct the grammar accepts but the language does not (raised while building)."""
+    """A construct the grammar accepts but the language does not (raised while building), at a
+    token or a model position."""
 
-    def __init__(self, token: Token, message: str):
+    def __init__(self, where: Token | m.Pos, message: str):
         super().__init__(message)
-        self.token = token
+        self.line = where.line
+        self.col = where.column if isinstance(where, Token) else where.col
         self.message = message
 
 
@@ -433,14 +456,26 @@ def _parse(kind: str, text: str, path: str):
         tree = parser.parse(text)
     except UnexpectedInput as err:
         raise _syntax_error(parser, err, path, text) from None
+    _check_depth(tree, path, text)
     try:
         return _Builder(path).transform(tree)
     except (VisitError, _GrammarMisuse) as err:
         inner = err.orig_exc if isinstance(err, VisitError) else err
         if isinstance(inner, _GrammarMisuse):
-            raise BebopError([Diagnostic(path, inner.token.line, inner.token.column, inner.message)],
-                             {path: text}) from None
+            raise BebopError([Diagnostic(path, inner.line, inner.col, inner.message)], {path: text}) from None
         raise
+
+
+def _check_depth(tree: lark.Tree, path: str, text: str) -> None:
+    """Refuse a parse nested past MAX_PARSE_DEPTH before building from it (building recurses)."""
+    stack = [(tree, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > MAX_PARSE_DEPTH:
+            line, col = getattr(node.meta, "line", None), getattr(node.meta, "column", None)
+            raise BebopError([Diagnostic(path, line, col, f"nested deeper than {MAX_PARSE_DEPTH} levels, the limit "
+                                                          "for a domain or goal file (docs/limits.md)")], {path: text})
+        stack.extend((child, depth + 1) for child in node.children if isinstance(child, lark.Tree))
 
 
 def parse_domain(text: str, path: str = "<domain>") -> m.Domain:

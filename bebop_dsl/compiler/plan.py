@@ -11,7 +11,8 @@ The planner grows a behavior tree on a *symbolic* state (a set of facts):
 4. Conflicts: when an action inside child *i* of a sequence removes the fact guarded by
    an earlier child *j*, child *i* is moved before child *j*. A sequence gives up after as
    many moves as it has children.
-5. Repeat until a tick succeeds (at most 100 ticks; trees at most 100 deep).
+5. Repeat until a tick succeeds (at most 100 ticks; trees at most MAX_TREE_DEPTH deep; at most
+   MAX_PLAN_VISITS node visits in all, docs/limits.md).
 
 The result is a :class:`PlanNode` tree; :mod:`trim` and :mod:`expand` finish it.
 """
@@ -23,9 +24,10 @@ from bebop_dsl.errors import BebopError, Diagnostic
 from bebop_dsl.compiler import model as m
 from bebop_dsl.compiler.ground import Fact, GroundBehavior, make_fact, normalize
 from bebop_dsl.compiler.model import NONE_FRAME, bind_term_args, literal_value
+from bebop_dsl.limits import MAX_PLAN_VISITS, MAX_TREE_DEPTH
 
 MAX_TICKS = 100
-MAX_DEPTH = 100
+MAX_DEPTH = MAX_TREE_DEPTH
 
 
 @dataclass(eq=False)
@@ -67,6 +69,7 @@ class Planner:
     def __init__(self, domain: m.Domain, task: m.Task):
         self.domain, self.task = domain, task
         self.objects = {o.name: o for o in task.objects}
+        self.visits = 0  # node visits over all ticks: the planner's work
 
     # ------------------------------------------------------------ errors
     def error(self, node: PlanNode, message: str) -> BebopError:
@@ -103,6 +106,10 @@ class Planner:
 
     def tick(self, node: PlanNode, state: dict, path: list) -> tuple[bool, PlanNode | None]:
         """Returns (success, the unexpanded condition that failed)."""
+        self.visits += 1
+        if self.visits > MAX_PLAN_VISITS:
+            raise self.error(node, f"the planner gave up after {MAX_PLAN_VISITS:,} node visits, the limit "
+                                   "(docs/limits.md); the domain's pre-conditions may be too many or loop")
         if len(path) > MAX_DEPTH:
             raise self.error(node, f"the planned tree is deeper than {MAX_DEPTH} levels; "
                                    "the domain's pre-conditions probably loop")

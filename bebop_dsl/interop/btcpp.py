@@ -57,8 +57,10 @@ import copy
 import re
 import xml.etree.ElementTree as ET
 from typing import Any, Mapping
+from xml.parsers import expat
 from xml.sax.saxutils import escape, quoteattr
 
+from bebop_dsl.limits import MAX_XML_DEPTH
 from bebop_dsl.runtime.params import ParameterValues
 
 #: bebop composite type -> BT.CPP v4 control node (see the module docstring for why).
@@ -81,7 +83,12 @@ _ACTION_PORTS = ("primitive", "max_calls")
 
 
 class BTCPPFormatError(ValueError):
-    """The tree cannot be written as BT.CPP XML, or the XML is not a bebop export."""
+    """The tree cannot be written as BT.CPP XML, or the XML is not a bebop export; ``position``
+    is the (line, col) in the XML when known."""
+
+    def __init__(self, message: str, position: tuple[int, int] | None = None):
+        super().__init__(message)
+        self.position = position
 
 
 # --- names --------------------------------------------------------------------------------
@@ -134,7 +141,9 @@ def decode(text: str, like: Any = None) -> Any:
     if isinstance(like, str):
         return text
     if isinstance(like, bool):
-        return {"true": True, "false": False}[text]
+        if text not in ("true", "false"):
+            raise BTCPPFormatError(f"expected true or false, got {text!r}")
+        return text == "true"
     if isinstance(like, (list, tuple)) or (like is None and ";" in text):
         items = text.split(";") if text else []
         likes = list(like) if isinstance(like, (list, tuple)) else [None] * len(items)
@@ -291,19 +300,60 @@ def _models(doc: ET.Element) -> dict[str, dict]:
     return models
 
 
-def import_btcpp(xml: str, original_tree: dict | None = None) -> dict:
+def parse_xml(xml: str | bytes) -> tuple[ET.Element, dict[ET.Element, tuple[int, int]]]:
+    """The document and the (line, col) where each element starts.
+
+    Bytes are decoded as their XML declaration says (UTF-8 without one). A DOCTYPE is refused
+    outright: a bebop export has none, and refusing it refuses every entity (external ones,
+    entity bombs) with it. Elements nested past MAX_XML_DEPTH are refused too.
+    """
+    parser = expat.ParserCreate("utf-8" if isinstance(xml, str) else None)
+    builder = ET.TreeBuilder()
+    positions: dict[ET.Element, tuple[int, int]] = {}
+    depth = 0
+
+    def here() -> tuple[int, int]:
+        return parser.CurrentLineNumber, parser.CurrentColumnNumber + 1
+
+    def start(tag: str, attrs: dict[str, str]) -> None:
+        nonlocal depth
+        depth += 1
+        if depth > MAX_XML_DEPTH:
+            raise BTCPPFormatError(f"elements nested deeper than {MAX_XML_DEPTH} levels, the limit (docs/limits.md)",
+                                   here())
+        positions[builder.start(tag, attrs)] = here()
+
+    def end(tag: str) -> None:
+        nonlocal depth
+        depth -= 1
+        builder.end(tag)
+
+    def refuse_dtd(*_) -> None:
+        raise BTCPPFormatError("invalid XML: a DOCTYPE is not allowed (a bebop export has none; "
+                               "entities are refused)", here())
+
+    parser.StartElementHandler, parser.EndElementHandler = start, end
+    parser.CharacterDataHandler = builder.data
+    parser.StartDoctypeDeclHandler = parser.EntityDeclHandler = refuse_dtd
+    try:
+        parser.Parse(xml.encode("utf-8") if isinstance(xml, str) else xml, True)
+    except expat.ExpatError as err:
+        raise BTCPPFormatError(f"invalid XML: {expat.ErrorString(err.code)}", (err.lineno, err.offset + 1)) from None
+    return builder.close(), positions
+
+
+def import_btcpp(xml: str | bytes, original_tree: dict | None = None) -> dict:
     """Rebuild tree.json from BT.CPP XML written by `export_btcpp` (perhaps edited in Groot2).
 
     With `original_tree`, every node is matched by id to the original's node and the result is a
     complete tree.json whose structure and parameter values are the XML's (see the module
-    docstring). Raises BTCPPFormatError for XML that bebop cannot read back: an element without
-    a bebop id, an id the original lacks, an argument or primitive that differs from the
-    original (those are compiled into expressions: recompile instead), a missing port.
+    docstring); check it with `treefile.validate_tree` (`bebop import` does, placing each problem
+    at its element with :func:`node_positions`). Raises BTCPPFormatError, at the element when it
+    is known, for XML that bebop cannot read back: an element without a bebop id, an id the
+    original lacks, an argument or primitive that differs from the original (those are compiled
+    into expressions: recompile instead), a missing port.
     """
-    try:
-        doc = ET.fromstring(xml)
-    except ET.ParseError as exc:
-        raise BTCPPFormatError(f"invalid XML: {exc}") from None
+    doc, positions = parse_xml(xml)
     models = _models(doc)
     original_nodes = {s["id"]: s for s in _walk(original_tree["root"])} if original_tree else {}
     original_params = _param_ports(original_tree) if original_tree else {}
@@ -312,6 +362,13 @@ def import_btcpp(xml: str, original_tree: dict | None = None) -> dict:
     behavior_counts: dict[str, int] = {}
 
     def build(element: ET.Element) -> dict:
+        try:
+            return build_node(element)
+        except BTCPPFormatError as err:
+            err.position = err.position or positions.get(element)  # the innermost element at fault
+            raise
+
+    def build_node(element: ET.Element) -> dict:
         name = element.get("name") or ""
         node_id = node_id_of(name)
         if not re.fullmatch(r"n\d+", node_id):
@@ -377,7 +434,11 @@ def import_btcpp(xml: str, original_tree: dict | None = None) -> dict:
                 parameters.append({**copy.deepcopy(member), "default": v})
         return spec
 
-    root = build(_main_tree(doc)[0])
+    try:
+        root = build(_main_tree(doc)[0])
+    except BTCPPFormatError as err:
+        err.position = err.position or positions.get(doc)
+        raise
     if original_tree is None:
         return {"format": "bebop-tree", "version": 1, "task": doc.get("main_tree_to_execute"),
                 "root": root, "parameters": parameters}
@@ -385,6 +446,13 @@ def import_btcpp(xml: str, original_tree: dict | None = None) -> dict:
     tree["root"] = root
     tree["parameters"] = parameters
     return tree
+
+
+def node_positions(xml: str | bytes) -> dict[str, tuple[int, int]]:
+    """(line, col) of the element of each bebop node id in an XML document (to place a problem
+    found in the tree imported from it)."""
+    _, positions = parse_xml(xml)
+    return {node_id_of(element.get("name") or ""): at for element, at in positions.items()}
 
 
 def _port_int(attrs: dict, port: str, node_id: str) -> int:

@@ -343,8 +343,11 @@ def write_report(run_dir: str | Path, out_path: str | Path, *, dot_binary: str =
     """
     out = Path(out_path)
     html = render_report(run_dir, dot_binary=dot_binary)
-    out.parent.mkdir(parents=True, exist_ok=True)
     tmp = out.with_name(out.name + ".tmp")
-    tmp.write_text(html, encoding="utf-8")
-    tmp.replace(out)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_text(html, encoding="utf-8")
+        tmp.replace(out)
+    except OSError as err:
+        raise BebopError([Diagnostic(str(out), None, None, f"cannot write: {err.strerror or err}")]) from None
     return out

@@ -147,7 +147,7 @@ class GaussianPrior:
                 z = (dim.numeric_column(grid) - float(self.means[dim.name])) / dim.prior_std
                 p = np.exp(-0.5 * z * z)
                 X[:, j] = grid[rng.choice(dim.size, size=n, p=p / p.sum())]
-            else:
+            elif dim.width > 0:  # a flat axis has its one value already
                 # Truncated Gaussian by inverse CDF: exact, no rejection loop.
                 lo = (dim.low - float(self.means[dim.name])) / dim.prior_std
                 hi = (dim.high - float(self.means[dim.name])) / dim.prior_std

@@ -9,9 +9,11 @@ Reading never loses a finished evaluation:
 
 - :meth:`Journal.read` is read-only (what ``bebop report`` and the bench scripts use): it
   returns every record and says whether the last line was torn;
-- a damaged line anywhere else (not JSON, or not a record) makes :meth:`Journal.read` raise a
-  :class:`BebopError` naming its line: such a journal was edited or corrupted, and resuming
-  from part of it would silently re-run and overwrite later evaluations;
+- a damaged line anywhere else (not JSON, not an object, a header that is not the first line,
+  a record without the fields replaying needs, an evaluation index out of sequence) makes
+  :meth:`Journal.read` raise a :class:`BebopError` naming its line, and nothing is changed: such
+  a journal was edited or corrupted, and resuming from part of it would silently re-run and
+  overwrite later evaluations;
 - :meth:`Journal.repair_torn_tail` (what ``--resume`` calls) moves a torn last line to
   ``journal.jsonl.torn`` beside the journal before the run appends again, so even the bytes of
   an unfinished record are kept.
@@ -19,6 +21,7 @@ Reading never loses a finished evaluation:
 from __future__ import annotations
 
 import json
+import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -75,20 +78,21 @@ class Journal:
             if end < 0:  # no newline: a write that did not finish, unless all but the newline landed
                 tail = data[start:]
                 record = _parse(tail)
-                return JournalContents(records + [record], b"") if record is not None else JournalContents(records, tail)
-            line = data[start:end]
-            record = _parse(line)
-            if record is None:
-                self._damaged(number, line)
+                if record is not None and _problem(record, records) is None:
+                    return JournalContents(records + [record], b"")
+                return JournalContents(records, tail)
+            record = _parse(data[start:end])
+            problem = "it is not a JSON object with a kind" if record is None else _problem(record, records)
+            if problem:
+                self._damaged(number, problem)
             records.append(record)
             start = end + 1
         return JournalContents(records)
 
-    def _damaged(self, number: int, line: bytes) -> None:
-        what = "is not a journal record" if line.strip() else "is empty"
-        hint = ("; it was edited or corrupted, so the run cannot be resumed from it safely: restore the line, "
-                "or remove it and every line after it to resume from the evaluations before it")
-        raise BebopError([Diagnostic(str(self.path), number, 1, f"line {number} {what}{hint}")])
+    def _damaged(self, number: int, problem: str) -> None:
+        hint = ("; the journal was edited or corrupted, so the run cannot be resumed from it safely: restore the "
+                "line, or remove it and every line after it to resume from the evaluations before it")
+        raise BebopError([Diagnostic(str(self.path), number, 1, f"line {number} is damaged: {problem}{hint}")])
 
     def repair_torn_tail(self) -> int:
         """Move a torn last line aside (to ``journal.jsonl.torn``) so appending can go on, and
@@ -113,7 +117,7 @@ class Journal:
 
 
 def _parse(line: bytes) -> dict[str, Any] | None:
-    """A record (a JSON object with a ``kind``), or None."""
+    """A JSON object with a ``kind``, or None."""
     if len(line) > MAX_LINE_BYTES:
         return None
     try:
@@ -121,3 +125,38 @@ def _parse(line: bytes) -> dict[str, Any] | None:
     except (json.JSONDecodeError, UnicodeDecodeError, RecursionError):
         return None
     return record if isinstance(record, dict) and isinstance(record.get("kind"), str) else None
+
+
+# The fields every record of a kind has, and their JSON types (what replaying relies on).
+_HEADER = {"format": str, "tree_sha256": str, "config": dict, "parameters": list}
+_EVALUATION = {"index": int, "stage": int, "params": dict, "value": (int, float), "steps": int,
+               "cum_steps": int, "episodes": list}
+
+
+def _problem(record: dict[str, Any], before: list[dict[str, Any]]) -> str | None:
+    """Why ``record`` cannot follow the records ``before`` it, or None."""
+    if not before:
+        if record["kind"] != "header" or record.get("format") != "bebop-journal":
+            return "the first line of a journal is its header (kind 'header', format 'bebop-journal')"
+        return _missing(record, _HEADER)
+    if record["kind"] != "evaluation":
+        return f"kind {record['kind']!r} where an evaluation record was expected"
+    missing = _missing(record, _EVALUATION)
+    if missing:
+        return missing
+    if not math.isfinite(record["value"]):
+        return f"its value is {record['value']!r}"
+    if not isinstance(record.get("validation"), (dict, type(None))):
+        return "its validation is neither an object nor null"
+    expected = len(before) - 1
+    if record["index"] != expected:
+        return f"evaluation index {record['index']} where {expected} was expected (a repeated or missing line)"
+    return None
+
+
+def _missing(record: dict[str, Any], fields: dict[str, Any]) -> str | None:
+    for name, kind in fields.items():
+        value = record.get(name)
+        if isinstance(value, bool) or not isinstance(value, kind):
+            return f"{name!r} is missing or not {' or '.join(k.__name__ for k in (kind if isinstance(kind, tuple) else (kind,)))}"
+    return None

@@ -163,6 +163,13 @@ class Tuner:
                                          "another bebop tune is running in this run folder")]) from None
 
     def _setup(self, resume: bool) -> None:
+        try:
+            self._start(resume)
+        except OSError as err:  # an --out the user cannot write to (a file in the way, read-only, full disk)
+            where = err.filename or self.out
+            raise BebopError([Diagnostic(str(where), None, None, f"cannot write the run folder: {err.strerror or err}")]) from None
+
+    def _start(self, resume: bool) -> None:
         self.out.mkdir(parents=True, exist_ok=True)
         self._lock()
         digest = tree_digest(self.tree)
@@ -202,7 +209,10 @@ class Tuner:
     def _replay(self, record: dict[str, Any]) -> None:
         stage = self.stages[-1]
         if record["stage"] != len(self.stages) - 1:
-            raise BebopError([Diagnostic(str(self.journal.path), None, None, "the journal's stages do not follow the configuration; it cannot be resumed")])
+            line = record["index"] + 2  # after the header
+            raise BebopError([Diagnostic(str(self.journal.path), line, 1, f"stage {record['stage']} where "
+                                         f"{len(self.stages) - 1} was expected: the journal's stages do not follow "
+                                         "the configuration; it cannot be resumed")])
         stage.optimizer.replay(record["params"], record["value"])
         self._record_outcome(stage, record)
 

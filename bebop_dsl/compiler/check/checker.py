@@ -2,6 +2,7 @@
 kind uses (arguments, parameters, ranges, condition uses), collecting diagnostics."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 from bebop_dsl.errors import BebopError, Diagnostic
@@ -260,10 +261,18 @@ class Checker:
             if a > b:
                 self.report(_pos_of(low), f"min > max for `{name}{axis}`: {a:g} > {b:g}")
                 return
+            if not math.isfinite(b - a):
+                self.report(_pos_of(low), f"the range of `{name}{axis}` is too wide ({a:g} .. {b:g})")
+                return
+            if kind == "int" and not (float(a).is_integer() and float(b).is_integer()):
+                self.report(_pos_of(low), f"bounds of the int `{name}` must be whole numbers, not {a:g} .. {b:g}")
+                return
         if default is not None:
             d = m.literal_value(default)
             if d is None or (want == "vec3") != isinstance(d, tuple):
                 self.report(_pos_of(default), f"{what} of `{name}` must be a {'vec3 literal' if want == 'vec3' else 'number'}")
+            elif kind == "int" and not float(d).is_integer():
+                self.report(_pos_of(default), f"{what} of the int `{name}` must be a whole number, not {d:g}")
             else:
                 for axis, (a, b), v in _components3(lo, hi, d):
                     if not a <= v <= b:

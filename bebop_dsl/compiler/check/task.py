@@ -41,7 +41,12 @@ def check_task(task: m.Task, source: str, domain: m.Domain, check_env: EnvCheck 
     c.check_unique(task.objects, "object")
     known_tags = domain_tags(domain)
     scope = {m.NONE_FRAME: "frame"}
+    bound: dict[str, m.ObjectDecl] = {}
     for obj in task.objects:
+        first = bound.setdefault(obj.binding, obj)
+        if first is not obj:  # one thing in the world under two names: facts about one would not follow the other
+            c.report(obj.pos, f"`{obj.name}` is bound to `{obj.binding}`, like `{first.name}` on line {first.pos.line}; "
+                              "each object must be a different entity")
         if obj.name == m.NONE_FRAME:
             c.report(obj.pos, "`none` is the built-in task origin frame and cannot be an object name")
             continue
