@@ -400,7 +400,11 @@ def import_btcpp(xml: str | bytes, original_tree: dict | None = None) -> dict:
                                        f"not a <{element.tag}>")
             groups = original_params.get(node_id, [])
             for arg, value in spec.get("args", {}).items():
-                if arg not in attrs or decode(attrs[arg], value) != value:
+                try:
+                    same = arg in attrs and decode(attrs[arg], value) == value
+                except BTCPPFormatError:  # not even of the argument's kind
+                    same = False
+                if not same:
                     raise BTCPPFormatError(f"node {node_id}: argument {arg!r} is {attrs.get(arg)!r} in the XML but "
                                            f"{encode(value)!r} in the tree (recompile to change arguments)")
             if spec["type"] == "action":

@@ -204,3 +204,24 @@ def test_override_of_an_unknown_behavior_or_condition():
     diags = errors_of(task("goal grasped(a)\noverride nothing.x in 0 .. 1"))
     assert where(diags[0]) == (6, 10) and diags[0].message.startswith("unknown action or condition `nothing`")
     assert "grasped" in diags[0].message  # conditions are among the names it suggests
+
+
+def test_a_flat_vec3_axis_gets_a_positive_prior_width():
+    """`z` pinned (low = high, no std) is a fixed value; its std must still be positive, or the
+    tuner's search space refuses the tree."""
+    from tests.support.compiler import compile_small
+
+    flat = SMALL_DOMAIN.replace("learn offset: vec3 in (-0.1, -0.1, 0) .. (0.1, 0.1, 0.1)",
+                                "learn offset: vec3 in (-0.1, -0.1, 0) .. (0.1, 0.1, 0)")
+    doc = compile_small(task("goal at(a, none, (0, 0, 0.1))"), flat)
+    std = {p["name"]: p["std"] for p in doc["parameters"] if p["learnable"]}
+    assert std == {"reach[0].offset.x": 0.05, "reach[0].offset.y": 0.05, "reach[0].offset.z": 0.05}
+
+
+def test_int_bounds_and_defaults_are_whole_numbers():
+    text = SMALL_DOMAIN.replace("learn offset: vec3 in (-0.1, -0.1, 0) .. (0.1, 0.1, 0.1)",
+                                "learn offset: vec3 in (-0.1, -0.1, 0) .. (0.1, 0.1, 0.1)\n"
+                                "    learn n: int in 0.5 .. 3.5\n    learn m: int in 0 .. 3 default 1.5")
+    diags = domain_errors(text)
+    assert [d.message for d in diags] == ["bounds of the int `n` must be whole numbers, not 0.5 .. 3.5",
+                                          "default of the int `m` must be a whole number, not 1.5"]

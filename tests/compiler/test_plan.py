@@ -147,3 +147,11 @@ def test_override_fixes_a_parameter():
     assert [(p["name"], p["default"], p["learnable"]) for p in offsets] == [
         ("reach[0].offset.x", 0.0, False), ("reach[0].offset.y", 0.0, False), ("reach[0].offset.z", 0.05, False)]
     assert all("low" not in p for p in offsets)
+
+
+def test_planner_work_cap(monkeypatch):
+    import sys
+    plan_module = sys.modules["bebop_dsl.compiler.plan"]
+    monkeypatch.setattr(plan_module, "MAX_PLAN_VISITS", 5)
+    diags = errors_of(task("goal at(a, none, (0, 0, 0.1))"))
+    assert "the planner gave up after 5 node visits" in diags[0].message and diags[0].line == 5

@@ -100,3 +100,11 @@ def test_local_search_climbs_to_the_maximum_of_a_known_acquisition():
                                                           np.random.default_rng(0))
     assert np.all(np.diff(scores) <= 0) and len(np.unique(X, axis=0)) == len(X)
     np.testing.assert_allclose(X[0], target, atol=0.05)
+
+
+def test_prior_samples_on_a_flat_axis_keep_its_one_value():
+    """A vec3 with a pinned axis (low = high) under a cascade prior: truncnorm refused the empty
+    interval; the axis keeps its value."""
+    space = SearchSpace([Real("x", 0.0, 1.0, default=0.5, std=0.1), Real("z", 0.2, 0.2, default=0.2, std=0.05)])
+    points = space.from_unit_batch(GaussianPrior(space, {"x": 0.5, "z": 0.2}).sample_unit(np.random.default_rng(0), 50))
+    assert {p["z"] for p in points} == {0.2} and len({p["x"] for p in points}) > 1

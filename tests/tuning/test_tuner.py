@@ -1,6 +1,7 @@
 """The tuning loop: journal, exact resume (also after kill -9), budgets, cascades — on the toy backend."""
 import json
 import os
+import random
 import signal
 import subprocess
 import sys
@@ -121,25 +122,38 @@ Tuner(tree, sys.argv[2], cfg).run(resume=sys.argv[4] == "resume")
 """
 
 
-def test_kill_9_mid_run_loses_no_finished_evaluation(tmp_path):
+def without_clock(run_dir):
+    """The evaluation records of a journal without their wall-clock fields."""
+    return [{k: v for k, v in r.items() if k not in ("elapsed", "seconds")}
+            for r in Journal(Path(run_dir) / "journal.jsonl").read().evaluations]
+
+
+def test_kill_9_at_five_random_points_loses_and_repeats_nothing(tmp_path):
+    """kill -9 a real run five times at seeded random points (some in the middle of an evaluation,
+    some perhaps mid-write), resuming after each: every finished evaluation survives, none is
+    run twice, and the resumed runs propose exactly what an uninterrupted run does."""
     tree = str(FIXTURES / "toy_lift.json")
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    run = tmp_path / "killed"
-    proc = subprocess.Popen([sys.executable, "-c", SCRIPT, tree, str(run), "400", "new"], env=env)
-    journal = run / "journal.jsonl"
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and (not journal.exists() or journal.read_text().count("\n") < 12):
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    survived = evaluations(run)
-    assert 11 <= len(survived) < 400
-    subprocess.run([sys.executable, "-c", SCRIPT, tree, str(run), "30", "resume"], env=env, check=True)
     subprocess.run([sys.executable, "-c", SCRIPT, tree, str(tmp_path / "whole"), "30", "new"], env=env, check=True)
-    resumed = evaluations(run)
-    assert resumed[: len(survived)] == survived  # nothing finished was lost or redone
-    assert [r[0] for r in resumed] == list(range(max(30, len(survived))))
-    assert resumed[:30] == evaluations(tmp_path / "whole")[:30]
+    expected = without_clock(tmp_path / "whole")
+    rng = random.Random(19)
+    run = tmp_path / "killed"
+    journal = run / "journal.jsonl"
+    mode = "new"
+    for lines in sorted(rng.sample(range(2, 28), 5)):  # journal lines (header + evaluations) to wait for
+        proc = subprocess.Popen([sys.executable, "-c", SCRIPT, tree, str(run), "400", mode], env=env)
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and (not journal.exists() or journal.read_bytes().count(b"\n") < lines):
+            time.sleep(0.01)
+        time.sleep(rng.uniform(0.0, 0.2))  # somewhere in the next evaluation
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        survived = without_clock(run)
+        assert len(survived) >= lines - 1
+        assert survived == expected[: len(survived)]  # nothing lost, repeated or proposed differently
+        mode = "resume"
+    subprocess.run([sys.executable, "-c", SCRIPT, tree, str(run), "30", "resume"], env=env, check=True)
+    assert without_clock(run)[:30] == expected
 
 
 def test_an_interrupt_while_a_record_is_written_still_counts_that_record(tmp_path, monkeypatch):
