@@ -22,6 +22,7 @@ JsonPath = Sequence[str | int]
 # A string (skipped whole, brackets inside it do not count) or a bracket.
 _BRACKETS = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"|[\[\]{}]')
 _SPACE = re.compile(r"[ \t\n\r]*")
+_LONG_INTEGER = re.compile(r"\d{4301,}")
 
 
 def parse_json(text: str, path: str) -> Any:
@@ -35,6 +36,9 @@ def parse_json(text: str, path: str) -> Any:
         doc = json.loads(text)
     except json.JSONDecodeError as err:
         raise BebopError([Diagnostic(path, err.lineno, err.colno, f"not valid JSON: {err.msg}")], {path: text}) from None
+    except ValueError:  # Python's cap on integer digits (4300)
+        at = _LONG_INTEGER.search(text)
+        raise _error(path, text, at.start() if at else 0, "an integer with more than 4300 digits") from None
     for where, value in non_finite(doc):
         at = json_position(text, where)
         raise BebopError([Diagnostic(path, *(at or (None, None)),

@@ -4,7 +4,7 @@ from __future__ import annotations
 import click
 
 from bebop_dsl.cli.common import echo_or_write, load_tree, parameter_values
-from bebop_dsl.errors import BebopError, Diagnostic, read_bytes
+from bebop_dsl.errors import BebopError, Diagnostic, read_bytes, read_text
 
 
 @click.command("export")
@@ -21,11 +21,18 @@ def export_command(tree: str, fmt: str, output: str | None, params_file: str | N
       bebop export lift.json --format btcpp -o lift.xml
       bebop export lift.json --params runs/lift-0/best.json -o lift-tuned.xml
     """
-    from bebop_dsl.interop.btcpp import export_btcpp
+    from bebop_dsl.interop.btcpp import BTCPPFormatError, export_btcpp
+    from bebop_dsl.treefile import node_position
 
     doc = load_tree(tree)
     values = parameter_values(doc, params_file) if params_file else None
-    echo_or_write(output, export_btcpp(doc, values))
+    try:
+        xml = export_btcpp(doc, values)
+    except BTCPPFormatError as err:  # a valid tree BT.CPP cannot express (a port name it reserves, ...)
+        text = read_text(tree)
+        line, col = (node_position(text, err.node) if err.node else None) or (None, None)
+        raise BebopError([Diagnostic(tree, line, col, str(err))], {tree: text}) from None
+    echo_or_write(output, xml)
 
 
 @click.command("import")

@@ -84,8 +84,6 @@ def tune_command(tree_path, out_dir, resume_dir, config_file, as_json, quiet, **
       bebop tune lift.json --cascaded --out runs/lift-c
       bebop tune --resume runs/lift-0
     """
-    from bebop_dsl.tuning.tuner import Tuner
-
     if resume_dir:
         run = Path(resume_dir)
         tree_path = tree_path or str(run / "tree.json")
@@ -99,6 +97,8 @@ def tune_command(tree_path, out_dir, resume_dir, config_file, as_json, quiet, **
         base = tune_config.load_config(config_file) if config_file else tune_config.TuneConfig()
     config = base.replace(**settings)
     tree = load_tree(tree_path)
+    from bebop_dsl.tuning.tuner import Tuner  # after the inputs are checked: it imports the optimizer (a second)
+
     out_dir = out_dir or f"runs/{tree.get('task', 'tree')}-{config.seed}"
     progress = TuneProgress(config, tree.get("task", "tree"), quiet=quiet or as_json)
     try:

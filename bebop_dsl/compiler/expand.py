@@ -158,10 +158,16 @@ class Expander:
 
     def overridden(self, p: m.ParamDecl, names: list[str]) -> m.ParamDecl:
         """``p`` after the task's overrides naming it under any of ``names`` (later ones win)."""
+        fixed_by = None
         for name in names:
             for ov in self.task.overrides:
                 if ov.behavior == name and ov.param == p.name:
+                    if fixed_by is not None and ov.fixed is None:  # `reach.offset = ...` and `open_door.offset in ...`
+                        raise BebopError([Diagnostic(self.task.path, ov.pos.line, ov.pos.col,
+                                                     f"`{ov.behavior}.{ov.param}` gives a range to a parameter "
+                                                     f"`{fixed_by.behavior}.{fixed_by.param}` fixes (line {fixed_by.pos.line})")])
                     p = apply_override(p, ov)
+                    fixed_by = ov if ov.fixed is not None else fixed_by
         return p
 
 
@@ -171,7 +177,7 @@ def apply_override(p: m.ParamDecl, ov: m.OverrideDecl) -> m.ParamDecl:
     ``override b.p = value`` instead turns the parameter into a fixed one.
     """
     if ov.fixed is not None:
-        kind = {"real": "float", "int": "int", "vec3": "vec3"}[p.kind]
+        kind = {"real": "float", "int": "int", "vec3": "vec3"}.get(p.kind, p.kind)  # fixed twice: stays fixed
         return m.ParamDecl(p.name, kind, False, default=ov.fixed, pos=p.pos)
     default = ov.default if ov.default is not None else p.default
     if ov.default is None and p.default is not None:

@@ -83,12 +83,13 @@ _ACTION_PORTS = ("primitive", "max_calls")
 
 
 class BTCPPFormatError(ValueError):
-    """The tree cannot be written as BT.CPP XML, or the XML is not a bebop export; ``position``
-    is the (line, col) in the XML when known."""
+    """The tree cannot be written as BT.CPP XML (``node``: the id of the node at fault), or the
+    XML is not a bebop export (``position``: the (line, col) in the XML, when known)."""
 
-    def __init__(self, message: str, position: tuple[int, int] | None = None):
+    def __init__(self, message: str, position: tuple[int, int] | None = None, node: str | None = None):
         super().__init__(message)
         self.position = position
+        self.node = node
 
 
 # --- names --------------------------------------------------------------------------------
@@ -203,9 +204,10 @@ def _leaf_ports(spec: dict, params: list[tuple[str, list[dict]]], values: dict) 
     seen: set[str] = set()
     for port, *_ in ports:
         if port in _RESERVED or port.startswith("_") or not port[:1].isalpha():
-            raise BTCPPFormatError(f"node {spec['id']}: {port!r} cannot be a BT.CPP port name")
+            raise BTCPPFormatError(f"node {spec['id']}: {port!r} cannot be a BT.CPP port name", node=spec["id"])
         if port in seen:
-            raise BTCPPFormatError(f"node {spec['id']}: two ports named {port!r} (an argument and a parameter?)")
+            raise BTCPPFormatError(f"node {spec['id']}: two ports named {port!r} (an argument and a parameter?)",
+                                   node=spec["id"])
         seen.add(port)
     return ports
 
@@ -249,12 +251,12 @@ def export_btcpp(tree: dict, values: Mapping[str, Any] | ParameterValues | None 
             lines.append(f"{pad}</{COMPOSITES[kind]}>")
             return
         if kind not in ("action", "condition"):
-            raise BTCPPFormatError(f"node {spec['id']}: unknown node type {kind!r}")
+            raise BTCPPFormatError(f"node {spec['id']}: unknown node type {kind!r}", node=spec["id"])
         tag = node_type(spec["name"])
         model = models.setdefault(tag, {"kind": kind, "behavior": spec["name"], "ports": {}})
         if model["kind"] != kind or model["behavior"] != spec["name"]:
             raise BTCPPFormatError(f"node {spec['id']}: node type {tag} already stands for the "
-                                   f"{model['kind']} {model['behavior']!r}")
+                                   f"{model['kind']} {model['behavior']!r}", node=spec["id"])
         ports = _leaf_ports(spec, params.get(spec["id"], []), current)
         attrs = "".join(f" {port}={quoteattr(encode(value))}" for port, _, _, value in ports)
         lines.append(f"{pad}<{tag} name={name}{attrs}/>")
@@ -339,6 +341,8 @@ def parse_xml(xml: str | bytes) -> tuple[ET.Element, dict[ET.Element, tuple[int,
         parser.Parse(xml.encode("utf-8") if isinstance(xml, str) else xml, True)
     except expat.ExpatError as err:
         raise BTCPPFormatError(f"invalid XML: {expat.ErrorString(err.code)}", (err.lineno, err.offset + 1)) from None
+    except LookupError as err:  # the declaration names an encoding Python does not know
+        raise BTCPPFormatError(f"invalid XML: {err}", (1, 1)) from None
     return builder.close(), positions
 
 

@@ -46,6 +46,7 @@ from markupsafe import Markup
 
 from bebop_dsl.errors import BebopError, Diagnostic
 from bebop_dsl.interop.render import RenderError, bounds_text, format_value, render_dot, tree_to_dot
+from bebop_dsl.treefile import load_tree
 from bebop_dsl.tuning import config as tune_config
 from bebop_dsl.tuning.cascade import cascade
 from bebop_dsl.tuning.run_folder import SOLVED, RunFolder, curve_rows, steps_to_solved
@@ -60,7 +61,7 @@ def _config(run: Path, header: dict[str, Any] | None) -> tuple[dict[str, Any], s
     if path.exists():
         try:
             data = yaml.safe_load(path.read_text(encoding="utf-8"))
-        except yaml.YAMLError as exc:
+        except (yaml.YAMLError, ValueError, RecursionError) as exc:
             raise BebopError([Diagnostic(str(path), None, None, f"invalid YAML: {exc}")]) from None
         if isinstance(data, dict):
             return data, "config.yaml"
@@ -121,13 +122,14 @@ def collect_run(run_dir: str | Path) -> dict[str, Any]:
     """
     run = Path(run_dir)
     folder = RunFolder(run)
-    tree = folder.read_json("tree.json")
-    if tree is None:
+    if not folder.file("tree.json").exists():
         raise BebopError([Diagnostic(str(run), None, None,
                                      "not a tuning run folder: it has no tree.json (make one with `bebop tune`)")])
+    tree = load_tree(folder.file("tree.json"))
     journal = folder.journal.read()
     header, records = journal.header, journal.evaluations
-    summary = folder.read_json("summary.json") or {}
+    summary = folder.read_json("summary.json")
+    summary = summary if isinstance(summary, dict) else {}  # a convenience file: the journal has the figures
     config, config_source = _config(run, header)
 
     curve = folder.read_curve()
@@ -142,7 +144,7 @@ def collect_run(run_dir: str | Path) -> dict[str, Any]:
 
     defaults = {p["name"]: p.get("default") for p in tree.get("parameters", [])}
     best_file = folder.read_json("best.json")
-    if best_file and isinstance(best_file.get("params"), dict):
+    if isinstance(best_file, dict) and isinstance(best_file.get("params"), dict):
         best_values, best_source = dict(defaults, **best_file["params"]), "best.json"
     elif best_record is not None:
         best_values, best_source = dict(defaults, **best_record["params"]), f"evaluation {best_record['index'] + 1} in journal.jsonl"

@@ -120,7 +120,9 @@ def parse_literal(text: str) -> tuple[Any, int | None]:
     def scalar(m):
         if m.group("num") is not None:
             s = m.group("num")
-            return float(s) if any(c in s for c in ".eE") else int(s)
+            if any(c in s for c in ".eE") or len(s) > 4300:  # past Python's integer digit cap: a float (inf)
+                return float(s)
+            return int(s)
         word = m.group("word")
         return {"true": True, "false": False}.get(word, word)
 

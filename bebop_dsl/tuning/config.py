@@ -167,6 +167,7 @@ def load_config(path: str | Path) -> TuneConfig:
     """Read and check a tune.yaml; BebopError (with positions) on any problem."""
     path = str(path)
     text = read_text(path)
+    node = None
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)
         data = yaml.safe_load(text)
@@ -175,6 +176,10 @@ def load_config(path: str | Path) -> TuneConfig:
         line, col = (mark.line + 1, mark.column + 1) if mark else (None, None)
         problem = getattr(exc, "problem", None) or str(exc)
         raise BebopError([Diagnostic(path, line, col, f"invalid YAML: {problem}")]) from None
+    except (ValueError, RecursionError) as exc:  # an integer past Python's digit cap; nesting past the stack
+        long = [v for _, v in getattr(node, "value", []) if isinstance(v, yaml.ScalarNode) and len(v.value) > 4300]
+        line, col = (long[0].start_mark.line + 1, long[0].start_mark.column + 1) if long else (None, None)
+        raise BebopError([Diagnostic(path, line, col, f"invalid YAML: {exc}")]) from None
     if data is None:
         return TuneConfig()
     if not isinstance(data, dict):

@@ -10,7 +10,8 @@ Reading never loses a finished evaluation:
 - :meth:`Journal.read` is read-only (what ``bebop report`` and the bench scripts use): it
   returns every record and says whether the last line was torn;
 - a damaged line anywhere else (not JSON, not an object, a header that is not the first line,
-  a record without the fields replaying needs, an evaluation index out of sequence) makes
+  a record without the fields replaying and the report need (``schema/journal.schema.json``),
+  a number that is not finite, an evaluation index out of sequence) makes
   :meth:`Journal.read` raise a :class:`BebopError` naming its line, and nothing is changed: such
   a journal was edited or corrupted, and resuming from part of it would silently re-run and
   overwrite later evaluations;
@@ -21,13 +22,18 @@ Reading never loses a finished evaluation:
 from __future__ import annotations
 
 import json
-import math
 import os
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
+import jsonschema
+
 from bebop_dsl.errors import BebopError, Diagnostic
+from bebop_dsl.jsonfile import dotted, non_finite
+
+SCHEMA_PATH = Path(__file__).resolve().parent.parent / "schema" / "journal.schema.json"
 
 MAX_LINE_BYTES = 64 * 1024 * 1024  # one record; a larger "line" is not a journal
 
@@ -122,41 +128,30 @@ def _parse(line: bytes) -> dict[str, Any] | None:
         return None
     try:
         record = json.loads(line)
-    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError):
+    except (ValueError, RecursionError):  # not JSON, not UTF-8, an integer past Python's digit cap, too deep
         return None
     return record if isinstance(record, dict) and isinstance(record.get("kind"), str) else None
 
 
-# The fields every record of a kind has, and their JSON types (what replaying relies on).
-_HEADER = {"format": str, "tree_sha256": str, "config": dict, "parameters": list}
-_EVALUATION = {"index": int, "stage": int, "params": dict, "value": (int, float), "steps": int,
-               "cum_steps": int, "episodes": list}
+@lru_cache(maxsize=1)
+def _validators() -> dict[str, jsonschema.Draft202012Validator]:
+    """One validator per record kind, from schema/journal.schema.json."""
+    schema = json.loads(SCHEMA_PATH.read_text(encoding="utf-8"))
+    return {kind: jsonschema.Draft202012Validator({**schema, "$ref": f"#/$defs/{kind}"})
+            for kind in ("header", "evaluation")}
 
 
 def _problem(record: dict[str, Any], before: list[dict[str, Any]]) -> str | None:
     """Why ``record`` cannot follow the records ``before`` it, or None."""
-    if not before:
-        if record["kind"] != "header" or record.get("format") != "bebop-journal":
-            return "the first line of a journal is its header (kind 'header', format 'bebop-journal')"
-        return _missing(record, _HEADER)
-    if record["kind"] != "evaluation":
-        return f"kind {record['kind']!r} where an evaluation record was expected"
-    missing = _missing(record, _EVALUATION)
-    if missing:
-        return missing
-    if not math.isfinite(record["value"]):
-        return f"its value is {record['value']!r}"
-    if not isinstance(record.get("validation"), (dict, type(None))):
-        return "its validation is neither an object nor null"
-    expected = len(before) - 1
-    if record["index"] != expected:
-        return f"evaluation index {record['index']} where {expected} was expected (a repeated or missing line)"
-    return None
-
-
-def _missing(record: dict[str, Any], fields: dict[str, Any]) -> str | None:
-    for name, kind in fields.items():
-        value = record.get(name)
-        if isinstance(value, bool) or not isinstance(value, kind):
-            return f"{name!r} is missing or not {' or '.join(k.__name__ for k in (kind if isinstance(kind, tuple) else (kind,)))}"
+    kind = "header" if not before else "evaluation"
+    if record["kind"] != kind:
+        return ("the first line of a journal is its header" if kind == "header"
+                else f"kind {record['kind']!r} where an evaluation record was expected")
+    error = jsonschema.exceptions.best_match(_validators()[kind].iter_errors(record))
+    if error is not None:
+        return f"{dotted(tuple(error.absolute_path))}: {error.message}" if error.absolute_path else error.message
+    for where, value in non_finite(record):
+        return f"{dotted(where)} is {value!r}"
+    if kind == "evaluation" and record["index"] != len(before) - 1:
+        return f"evaluation index {record['index']} where {len(before) - 1} was expected (a repeated or missing line)"
     return None

@@ -24,7 +24,8 @@ import math
 from pathlib import Path
 from typing import Any, Iterable
 
-from bebop_dsl.errors import BebopError, Diagnostic
+from bebop_dsl.errors import read_text
+from bebop_dsl.jsonfile import parse_json
 from bebop_dsl.treefile import dump_tree
 from bebop_dsl.tuning.journal import Journal
 
@@ -127,10 +128,7 @@ class RunFolder:
         path = self.file(name)
         if not path.exists():
             return None
-        try:
-            return json.loads(path.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
-            raise BebopError([Diagnostic(str(path), None, None, f"cannot read: {exc}")]) from None
+        return parse_json(read_text(str(path)), str(path))
 
     def read_curve(self) -> list[dict[str, Any]]:
         """curve.csv as rows of numbers (empty cells: None); [] when missing or unreadable."""

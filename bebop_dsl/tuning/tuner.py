@@ -213,7 +213,11 @@ class Tuner:
             raise BebopError([Diagnostic(str(self.journal.path), line, 1, f"stage {record['stage']} where "
                                          f"{len(self.stages) - 1} was expected: the journal's stages do not follow "
                                          "the configuration; it cannot be resumed")])
-        stage.optimizer.replay(record["params"], record["value"])
+        try:
+            stage.optimizer.replay(record["params"], record["value"])
+        except ValueError as err:  # parameters that are not this stage's, or outside their bounds
+            raise BebopError([Diagnostic(str(self.journal.path), record["index"] + 2, 1,
+                                         f"evaluation {record['index']} cannot be replayed: {err}")]) from None
         self._record_outcome(stage, record)
 
     def _record_outcome(self, stage: _Stage, record: dict[str, Any]) -> None:

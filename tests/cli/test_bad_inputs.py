@@ -109,19 +109,20 @@ class Case:
     positioned: bool = True
 
 
-def journal_case(damage: Callable[[list[str]], list[str]], line: int, message: str) -> Case:
+def journal_case(damage: Callable[[list[str]], list[str]], line: int, message: str, whole: str = "") -> Case:
     def make(tmp, toy_run):
         run = copy_run(toy_run, tmp / "run")
         journal = run / "journal.jsonl"
         journal.write_text("\n".join(damage(journal.read_text().splitlines())) + "\n")
-        return ["tune", "--resume", run], journal, f"line {line} is damaged: {message}"
+        return ["tune", "--resume", run], journal, whole or f"line {line} is damaged: {message}"
     return Case(make)
 
 
 def tree_case(command: str, edit: Callable[[dict], None], message: str, *extra) -> Case:
     def make(tmp, _):
         tree = write_tree(tmp / "tree.json", edit)
-        args = {"run": ["run", tree], "tune": ["tune", tree, "--out", tmp / "run"], "show": ["show", tree]}[command]
+        args = {"run": ["run", tree], "tune": ["tune", tree, "--out", tmp / "run"], "show": ["show", tree],
+                "export": ["export", tree]}[command]
         return [*args, *extra], tree, message
     return Case(make)
 
@@ -200,6 +201,24 @@ def _report_damaged_journal(tmp, toy_run):
     return ["report", run], journal, "line 3 is damaged"
 
 
+def _report_edited_tree(tmp, toy_run):
+    run = copy_run(toy_run, tmp / "run")
+    write_tree(run / "tree.json", lambda t: t["parameters"][4].update(default="fast"))
+    return ["report", run], run / "tree.json", "grasp[0].yaw takes a number"
+
+
+def _resume_edited_config(tmp, toy_run):
+    run = copy_run(toy_run, tmp / "run")
+    (run / "config.yaml").write_text((run / "config.yaml").read_text().replace("workers: 1", "workers: 0"))
+    return ["tune", "--resume", run], run / "config.yaml", "workers must be at least 1"
+
+
+def _long_integer(tmp):
+    path = tmp / "tree.json"
+    path.write_text(json.dumps(toy_tree(), indent=2).replace('"version": 1', '"version": 1' + "0" * 5000))
+    return path
+
+
 _DEEP_XML_DEPTH = 200
 
 
@@ -215,12 +234,12 @@ CASES: dict[str, Case] = {
     "journal-header-not-a-header": journal_case(lambda ls: ls[1:2] + ls[1:], 1, "the first line of a journal"),
     "journal-header-without-config": journal_case(
         lambda ls: [json.dumps({k: v for k, v in json.loads(ls[0]).items() if k != "config"})] + ls[1:],
-        1, "'config' is missing"),
+        1, "'config' is a required property"),
     "journal-damaged-middle-line": journal_case(lambda ls: ls[:2] + ["{garbage"] + ls[3:], 3, "it is not a JSON object"),
     "journal-null-record": journal_case(lambda ls: ls[:2] + ["null"] + ls[2:], 3, "it is not a JSON object"),
     "journal-non-object-record": journal_case(lambda ls: ls[:2] + ["[1, 2]"] + ls[2:], 3, "it is not a JSON object"),
     "journal-record-missing-keys": journal_case(
-        lambda ls: ls[:2] + ['{"kind": "evaluation", "index": 1}'] + ls[3:], 3, "'stage' is missing"),
+        lambda ls: ls[:2] + ['{"kind": "evaluation", "index": 1}'] + ls[3:], 3, "'stage' is a required property"),
     "journal-repeated-line": journal_case(lambda ls: ls[:3] + ls[2:], 4, "evaluation index 1 where 2 was expected"),
     # Hand-edited trees: refused at the member, by every command.
     "tree-inverted-bounds": tree_case("run", lambda t: t["parameters"][1].update(low=0.05, high=-0.05),
@@ -248,6 +267,14 @@ CASES: dict[str, Case] = {
         "unknown parameter 'ghost[0].offset'"),
     "tree-unknown-object": tree_case("run", lambda t: grasp_node(t)["inputs"].update(object={"obj": "ghost"}),
                                      "unknown object 'ghost'"),
+    "tree-check-not-a-bool": tree_case("run", lambda t: t["root"]["children"][0].update(check={"num": 1.0}),
+                                       "this is a number, where a bool is needed"),
+    "tree-operator-arity": tree_case("tune", lambda t: t["root"]["children"][0]["check"].update(
+        args=t["root"]["children"][0]["check"]["args"][:1]), "takes 2 operand(s), not 1"),
+    "tree-builtin-arguments": tree_case("run", lambda t: t["affordances"]["grasp"][0].update(
+        center={"call": "dist", "args": [{"num": 1.0}]}), "dist takes 2 argument(s), not 1"),
+    "tree-integer-past-python-digits": Case(lambda tmp, _: (["show", _long_integer(tmp)], tmp / "tree.json",
+                                                            "more than 4300 digits")),
     "tree-nested-too-deep": tree_case("show", deep_check(MAX_JSON_DEPTH), f"nested deeper than {MAX_JSON_DEPTH}"),
     "tree-too-large": Case(_huge_tree, positioned=False),
     # Parameter values from a file or --set.
@@ -255,6 +282,8 @@ CASES: dict[str, Case] = {
     "params-nested-too-deep": Case(_deep_params),
     "set-out-of-bounds": Case(lambda tmp, _: (["run", TOY, "--set", "grasp[0].yaw=9"], "--set #1 'grasp[0].yaw=9'",
                                            "outside its bounds")),
+    "set-integer-past-python-digits": Case(lambda tmp, _: (["run", TOY, "--set", "grasp[0].yaw=" + "9" * 5000],
+                                                           f"--set #1 'grasp[0].yaw={'9' * 5000}'", "not inf")),
     "set-wrong-arity": Case(lambda tmp, _: (["run", TOY, "--set", "grasp[0].offset=(0, 0)"],
                                          "--set #1 'grasp[0].offset=(0, 0)'", "takes 3 values")),
     # The compiler refuses what it cannot write faithfully.
@@ -266,6 +295,13 @@ CASES: dict[str, Case] = {
     "compile-two-objects-one-entity": compile_case(
         None, "lift", ("object cube = cube graspable", "object cube = cube graspable\nobject block = cube graspable"),
         "like `cube` on line", in_domain=False),
+    "compile-override-twice": compile_case(None, "wipe", ("override push.yaw = 0", "override push.yaw = 0\n"
+                                                                                 "override push.yaw = 0.5"),
+                                           "`push.yaw` is overridden twice", in_domain=False),
+    "compile-range-on-a-fixed-parameter": compile_case(
+        None, "door", ("override angle_above.threshold", "override reach.offset = (0, 0, 0)\n"
+                                                         "override angle_above.threshold"),
+        "gives a range to a parameter `reach.offset` fixes", in_domain=False),
     "compile-repeat-a-million": compile_case(("repeat 4 { push(o) }", "repeat 1000000 { push(o) }"), "wipe", None,
                                              "more than 2,000 nodes", in_domain=True),
     "compile-expression-too-deep": compile_case(
@@ -286,6 +322,7 @@ CASES: dict[str, Case] = {
     "yaml-nan": yaml_case("budget_seconds: .nan\n", "must be a finite number"),
     "yaml-duplicate-key": yaml_case("seed: 1\nbudget_evals: 3\nseed: 2\n", "seed is set twice"),
     "yaml-unknown-key": yaml_case("budget_step: 10\n", "unknown setting 'budget_step'"),
+    "yaml-integer-past-python-digits": yaml_case("seed: " + "9" * 5000 + "\n", "invalid YAML"),
     "yaml-python-tag": yaml_case("seed: !!python/object/apply:os.system ['true']\n", "invalid YAML"),
     # BT.CPP XML: positioned, encodings honoured, entities and DTDs refused, depth limited.
     "xml-syntax-error": xml_case(lambda t: t.replace("</BehaviorTree>", "</BehaviorTre>").encode(),
@@ -299,6 +336,8 @@ CASES: dict[str, Case] = {
                                                     + "".join(f'<!ENTITY {chr(98 + i)} "{("&" + chr(97 + i) + ";") * 10}">'
                                                               for i in range(8)) + ']>\n<root ').encode(),
                                 "a DOCTYPE is not allowed"),
+    "xml-unknown-encoding": xml_case(lambda t: t.replace('encoding="UTF-8"', 'encoding="TF-8"').encode(),
+                                     "unknown encoding"),
     "xml-nested-too-deep": xml_case(_deep_xml, "nested deeper than 66 levels"),
     "xml-string-default": xml_case(lambda t: t.replace('yaw="0.0"', 'yaw="fast"').encode(),
                                    "grasp[0].yaw takes a number, not 'fast'"),
@@ -306,6 +345,8 @@ CASES: dict[str, Case] = {
                                           "grasp[0].yaw = 9.0 is outside its bounds"),
     "xml-bool-argument": xml_case(lambda t: t.replace('free="false"', 'free="maybe"').encode(),
                                   "argument 'free'"),
+    "export-unexpressible-tree": tree_case("export", lambda t: grasp_node(t)["args"].update(offset=1),
+                                           "two ports named 'offset'"),
     # An output path that cannot be written, for every command that writes one.
     "output-compile": output_case(lambda tmp, out, _: ["compile", DOMAIN, ROOT / "tasks" / "lift.goal", "-o", out]),
     "output-show": output_case(lambda tmp, out, _: ["show", TOY, "-o", out]),
@@ -315,6 +356,11 @@ CASES: dict[str, Case] = {
     "output-tune": output_case(lambda tmp, out, _: ["tune", TOY, "--out", out, "--budget-evals", "2"],
                                "cannot write the run folder"),
     "report-damaged-journal": Case(_report_damaged_journal),
+    "report-edited-tree": Case(_report_edited_tree),
+    "resume-edited-config": Case(_resume_edited_config),
+    "resume-parameters-of-another-tree": journal_case(
+        lambda ls: ls[:2] + [ls[2].replace('"grasp[0].yaw"', '"grasp[0].pitch"')] + ls[3:], 3, "",
+        "evaluation 1 cannot be replayed"),
 }
 
 

@@ -38,10 +38,10 @@ def lines_with(damage):
 @pytest.mark.parametrize("damage, line, problem", [
     (lambda ls: ["{not json"] + ls[1:], 1, "not a JSON object"),
     (lambda ls: [json.dumps(evaluation(0))] + ls[1:], 1, "first line of a journal is its header"),
-    (lambda ls: [json.dumps({k: v for k, v in HEADER.items() if k != "config"})] + ls[1:], 1, "'config' is missing"),
+    (lambda ls: [json.dumps({k: v for k, v in HEADER.items() if k != "config"})] + ls[1:], 1, "'config' is a required property"),
     (lambda ls: ls[:2] + ["null"] + ls[2:], 3, "not a JSON object"),
     (lambda ls: ls[:2] + ["[1, 2]"] + ls[2:], 3, "not a JSON object"),
-    (lambda ls: ls[:2] + ['{"kind": "evaluation", "index": 1}'] + ls[3:], 3, "'stage' is missing"),
+    (lambda ls: ls[:2] + ['{"kind": "evaluation", "index": 1}'] + ls[3:], 3, "'stage' is a required property"),
     (lambda ls: ls[:3] + ls[2:], 4, "index 1 where 2 was expected"),
     (lambda ls: ls[:2] + ls[3:], 3, "index 2 where 1 was expected"),
     (lambda ls: ls[:2] + ["", *ls[2:]], 3, "not a JSON object"),

@@ -78,7 +78,12 @@ def check_task(task: m.Task, source: str, domain: m.Domain, check_env: EnvCheck 
         if a.center is not None and a.primitive in never:
             c.report(never[a.primitive].pos, f"`affordance {a.primitive} none` conflicts with the region "
                                              f"on line {a.pos.line}")
+    first_override: dict[tuple[str, str], m.Pos] = {}
     for ov in task.overrides:
+        first = first_override.setdefault((ov.behavior, ov.param), ov.pos)
+        if first is not ov.pos:
+            c.report(ov.pos, f"`{ov.behavior}.{ov.param}` is overridden twice (first on line {first.line})")
+            continue
         b = domain.behavior(ov.behavior)
         cond = domain.condition(ov.behavior) if b is None else None
         if b is None and cond is None:
