@@ -90,9 +90,9 @@ def _meaning_problems(doc: dict) -> list[tuple[tuple, str]]:
             groups[spec["group"]] = [spec["group"]]  # reported once
     kinds = {spec["name"]: "str" if spec["type"] == "categorical" else "number" for spec in doc["parameters"]}
     kinds.update({group: "vec3" for group, members in groups.items() if len(members) == 3})
-    typing = _Typing(kinds, set(doc["objects"]) | {"none"}, problems)
+    types = _Typing(kinds, set(doc["objects"]) | {"none"}, problems)
     for where, expr, expected in _root_expressions(doc):
-        typing.expect(expr, where, expected)
+        types.expect(expr, where, expected)
     return problems
 
 

@@ -40,7 +40,7 @@ class TuneProgress:
     def __init__(self, config, task: str, quiet: bool = False):
         self.config, self.quiet = config, quiet
         self.live = _live(_text("used"), _text("best"), _text("eta")) if on_terminal() and not quiet else None
-        self.task_id = None if self.live is None else self.live.add_task(f"tune {task}", total=1.0, used="",
+        self.task_id = None if self.live is None else self.live.add_task(f"tune {task}", total=1.0, used="starting",
                                                                          best="", eta="")
         self.started: tuple[float, float] | None = None  # (clock, budget fraction) at this session's first record
 

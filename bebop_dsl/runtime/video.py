@@ -22,6 +22,8 @@ def check_video_path(path: str) -> str | None:
     parent = Path(path).resolve().parent
     if not parent.is_dir():
         return f"no such folder: {parent}"
+    if not os.access(parent, os.W_OK):  # before minutes of rendering, not after
+        return f"cannot write in {parent}"
     return None
 
 

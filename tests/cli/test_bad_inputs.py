@@ -334,8 +334,8 @@ CASES: dict[str, Case] = {
         'yaw="0.0"', 'yaw="&xxe;"').encode(), "a DOCTYPE is not allowed"),
     "xml-entity-bomb": xml_case(lambda t: t.replace('<root ', '<!DOCTYPE root [<!ENTITY a "aaaaaaaaaa">'
                                                     + "".join(f'<!ENTITY {chr(98 + i)} "{("&" + chr(97 + i) + ";") * 10}">'
-                                                              for i in range(8)) + ']>\n<root ').encode(),
-                                "a DOCTYPE is not allowed"),
+                                                              for i in range(8)) + ']>\n<root ').replace(
+        'name="n3 grasp cube"', 'name="n3 grasp &i;"').encode(), "a DOCTYPE is not allowed"),
     "xml-unknown-encoding": xml_case(lambda t: t.replace('encoding="UTF-8"', 'encoding="TF-8"').encode(),
                                      "unknown encoding"),
     "xml-nested-too-deep": xml_case(_deep_xml, "nested deeper than 66 levels"),
