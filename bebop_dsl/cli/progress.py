@@ -18,8 +18,10 @@ def _live(*columns):
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn
 
-    return Progress(TextColumn("{task.description}"), BarColumn(), *columns,
-                    console=Console(stderr=True), transient=False)
+    # Lines printed to standard output go above the display, unless it is not the terminal
+    # (`bebop run ... > episodes.txt`): then they go where they were sent.
+    return Progress(TextColumn("{task.description}"), BarColumn(), *columns, console=Console(stderr=True),
+                    transient=False, redirect_stdout=sys.stdout.isatty())
 
 
 def _plain_line(record: dict[str, Any]) -> str:

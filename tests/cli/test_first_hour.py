@@ -13,12 +13,13 @@ from tests.support.paths import FIXTURES, ROOT
 TOY = FIXTURES / "toy_lift.json"
 
 
-def bebop_on_terminal(*args, timeout: float = 120) -> tuple[int, str]:
-    """Run bebop with its standard streams on a pseudo-terminal, as in an interactive shell."""
+def bebop_on_terminal(*args, timeout: float = 120, stdout=None) -> tuple[int, str]:
+    """Run bebop with its standard streams on a pseudo-terminal, as in an interactive shell
+    (standard output to ``stdout`` instead, when given); returns what the terminal showed."""
     controller, terminal = pty.openpty()
     env = dict(os.environ, PYTHONPATH=str(ROOT), TERM="xterm-256color", COLUMNS="160")
     proc = subprocess.Popen([sys.executable, "-m", "bebop_dsl", *map(str, args)], cwd=ROOT, env=env,
-                            stdin=terminal, stdout=terminal, stderr=terminal)
+                            stdin=terminal, stdout=stdout or terminal, stderr=terminal)
     os.close(terminal)
     output = b""
     while select.select([controller], [], [], timeout)[0]:
@@ -87,3 +88,14 @@ def test_robosuite_start_up_warnings_are_shown_only_when_asked(tmp_path):
     assert "robosuite WARNING" not in quiet.stderr + quiet.stdout
     verbose = bebop("--verbose", "run", tree, "--episodes", "1")
     assert "[robosuite WARNING] No private macro file found!" in verbose.stderr
+
+
+def test_run_episode_lines_reach_a_file_while_the_display_is_on_the_terminal(tmp_path):
+    """`bebop run ... > episodes.txt` from a terminal: the bar on the terminal, the lines in the file."""
+    out = tmp_path / "episodes.txt"
+    with open(out, "w") as f:
+        code, shown = bebop_on_terminal("run", TOY, "--episodes", "2", stdout=f)
+    assert code == 0, shown
+    lines = out.read_text().splitlines()
+    assert [line.split()[1] for line in lines[:2]] == ["1", "2"] and lines[2].startswith("success")
+    assert "episodes" in shown and "episode   1" not in shown
