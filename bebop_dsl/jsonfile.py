@@ -1,9 +1,9 @@
 """JSON a user wrote or edited (tree.json, params files): parsed with positioned errors, a
-nesting limit and finite numbers only, and the line and column of any member.
+nesting limit, finite numbers only and no key given twice, and the line and column of any member.
 
 Python's json module reads ``NaN`` and ``Infinity`` (and ``1e400`` as infinity), which are not
-JSON, and raises RecursionError on deep nesting; :func:`parse_json` refuses both at their
-line and column. :func:`json_position` finds where a member (``["parameters", 4, "default"]``)
+JSON, keeps the last of two equal keys silently, and raises RecursionError on deep nesting;
+:func:`parse_json` refuses all three at their line and column. :func:`json_position` finds where a member (``["parameters", 4, "default"]``)
 is in the text, so a problem found in the parsed document can be shown at its line.
 """
 from __future__ import annotations
@@ -32,13 +32,17 @@ def parse_json(text: str, path: str) -> Any:
     if deep is not None:
         raise _error(path, text, deep, f"nested deeper than {MAX_JSON_DEPTH} levels, the limit for a JSON file "
                                        "(docs/limits.md)")
+    duplicated: list[bool] = []
     try:
-        doc = json.loads(text)
+        doc = json.loads(text, object_pairs_hook=lambda pairs: _object(pairs, duplicated))
     except json.JSONDecodeError as err:
         raise BebopError([Diagnostic(path, err.lineno, err.colno, f"not valid JSON: {err.msg}")], {path: text}) from None
     except ValueError:  # Python's cap on integer digits (4300)
         at = _LONG_INTEGER.search(text)
         raise _error(path, text, at.start() if at else 0, "an integer with more than 4300 digits") from None
+    if duplicated:  # json keeps the last of two equal keys silently, as PyYAML does
+        at, key = _first_duplicate(text)
+        raise _error(path, text, at, f"{key!r} is given twice in one object")
     for where, value in non_finite(doc):
         at = json_position(text, where)
         raise BebopError([Diagnostic(path, *(at or (None, None)),
@@ -108,6 +112,48 @@ def _next_member(decoder: json.JSONDecoder, text: str, at: int) -> int:
     if text[at] != ",":
         raise LookupError("no further member")
     return _SPACE.match(text, at + 1).end()
+
+
+def _object(pairs: list[tuple[str, Any]], duplicated: list[bool]) -> dict[str, Any]:
+    made = dict(pairs)
+    if len(made) != len(pairs):
+        duplicated.append(True)
+    return made
+
+
+def _first_duplicate(text: str) -> tuple[int, str]:
+    """(offset, key) of the first key given twice in one object of the valid JSON ``text``."""
+    decoder = json.JSONDecoder()
+
+    def value(at: int) -> int:  # past the value at ``at``; raises _Twice at a repeated key
+        at = _SPACE.match(text, at).end()
+        if text[at] not in "{[":
+            return decoder.raw_decode(text, at)[1]
+        closing, keys = ("}" if text[at] == "{" else "]"), set()
+        at = _SPACE.match(text, at + 1).end()
+        while text[at] != closing:
+            if closing == "}":
+                key, after = scanstring(text, at + 1)
+                if key in keys:
+                    raise _Twice(at, key)
+                keys.add(key)
+                at = _SPACE.match(text, after).end() + 1  # past the colon
+            at = _SPACE.match(text, value(at)).end()
+            if text[at] == ",":
+                at = _SPACE.match(text, at + 1).end()
+        return at + 1
+
+    try:
+        value(0)
+    except _Twice as twice:
+        return twice.at, twice.key
+    return 0, "?"
+
+
+class _Twice(Exception):
+    def __init__(self, at: int, key: str):
+        super().__init__(key)
+        self.at, self.key = at, key
 
 
 def _too_deep(text: str) -> int | None:

@@ -213,6 +213,12 @@ def _resume_edited_config(tmp, toy_run):
     return ["tune", "--resume", run], run / "config.yaml", "workers must be at least 1"
 
 
+def _duplicate_key(tmp):
+    path = tmp / "tree.json"
+    path.write_text(json.dumps(toy_tree(), indent=2).replace('"default": 0.025,', '"default": 0.025, "default": 9,'))
+    return path
+
+
 def _long_integer(tmp):
     path = tmp / "tree.json"
     path.write_text(json.dumps(toy_tree(), indent=2).replace('"version": 1', '"version": 1' + "0" * 5000))
@@ -275,6 +281,8 @@ CASES: dict[str, Case] = {
         center={"call": "dist", "args": [{"num": 1.0}]}), "dist takes 2 argument(s), not 1"),
     "tree-integer-past-python-digits": Case(lambda tmp, _: (["show", _long_integer(tmp)], tmp / "tree.json",
                                                             "more than 4300 digits")),
+    "tree-duplicate-key": Case(lambda tmp, _: (["run", _duplicate_key(tmp)], tmp / "tree.json",
+                                               "'default' is given twice in one object")),
     "tree-nested-too-deep": tree_case("show", deep_check(MAX_JSON_DEPTH), f"nested deeper than {MAX_JSON_DEPTH}"),
     "tree-too-large": Case(_huge_tree, positioned=False),
     # Parameter values from a file or --set.
