@@ -10,8 +10,8 @@ Reading never loses a finished evaluation:
 - :meth:`Journal.read` is read-only (what ``bebop report`` and the bench scripts use): it
   returns every record and says whether the last line was torn;
 - a damaged line anywhere else (not JSON, not an object, a header that is not the first line,
-  a record without the fields replaying and the report need (``schema/journal.schema.json``),
-  a number that is not finite, an evaluation index out of sequence) makes
+  a number that is not finite, a record without the fields replaying and the report need or
+  with one of the wrong type, an evaluation index out of sequence) makes
   :meth:`Journal.read` raise a :class:`BebopError` naming its line, and nothing is changed: such
   a journal was edited or corrupted, and resuming from part of it would silently re-run and
   overwrite later evaluations;
@@ -22,18 +22,13 @@ Reading never loses a finished evaluation:
 from __future__ import annotations
 
 import json
+import math
 import os
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
-import jsonschema
-
 from bebop_dsl.errors import BebopError, Diagnostic
-from bebop_dsl.jsonfile import dotted, non_finite
-
-SCHEMA_PATH = Path(__file__).resolve().parent.parent / "schema" / "journal.schema.json"
 
 MAX_LINE_BYTES = 64 * 1024 * 1024  # one record; a larger "line" is not a journal
 
@@ -88,7 +83,7 @@ class Journal:
                     return JournalContents(records + [record], b"")
                 return JournalContents(records, tail)
             record = _parse(data[start:end])
-            problem = "it is not a JSON object with a kind" if record is None else _problem(record, records)
+            problem = "it is not JSON (finite numbers only) of an object with a kind" if record is None else _problem(record, records)
             if problem:
                 self._damaged(number, problem)
             records.append(record)
@@ -127,31 +122,69 @@ def _parse(line: bytes) -> dict[str, Any] | None:
     if len(line) > MAX_LINE_BYTES:
         return None
     try:
-        record = json.loads(line)
-    except (ValueError, RecursionError):  # not JSON, not UTF-8, an integer past Python's digit cap, too deep
+        record = json.loads(line, parse_constant=_not_finite, parse_float=_finite)
+    except (ValueError, RecursionError):  # not JSON, not UTF-8, not finite, an integer past 4300 digits, too deep
         return None
     return record if isinstance(record, dict) and isinstance(record.get("kind"), str) else None
 
 
-@lru_cache(maxsize=1)
-def _validators() -> dict[str, jsonschema.Draft202012Validator]:
-    """One validator per record kind, from schema/journal.schema.json."""
-    schema = json.loads(SCHEMA_PATH.read_text(encoding="utf-8"))
-    return {kind: jsonschema.Draft202012Validator({**schema, "$ref": f"#/$defs/{kind}"})
-            for kind in ("header", "evaluation")}
+def _not_finite(text: str) -> float:
+    raise ValueError(f"{text} is not a finite number")
+
+
+def _finite(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):  # 1e400
+        raise ValueError(f"{text} is not a finite number")
+    return value
+
+
+# What replaying a run and writing its report read from each record (other fields may be there
+# too), checked by hand: a JSON schema took 15-20 ms a record, minutes for a long run's journal.
+_NUMBER = (int, float)
+_HEADER = {"format": str, "tree_sha256": str, "config": dict, "parameters": list}
+_EVALUATION = {"index": int, "stage": int, "params": dict, "value": _NUMBER, "steps": int, "cum_steps": int,
+               "elapsed": _NUMBER, "episodes": list}
+_VALIDATION = {"episodes": int, "success_rate": _NUMBER, "mean_dense_reward": _NUMBER, "seeds": list}
+_OUTCOME = {"seed": int, "steps": int, "reward": _NUMBER, "success": bool, "status": str}  # an episode, a seed
 
 
 def _problem(record: dict[str, Any], before: list[dict[str, Any]]) -> str | None:
     """Why ``record`` cannot follow the records ``before`` it, or None."""
-    kind = "header" if not before else "evaluation"
-    if record["kind"] != kind:
-        return ("the first line of a journal is its header" if kind == "header"
-                else f"kind {record['kind']!r} where an evaluation record was expected")
-    error = jsonschema.exceptions.best_match(_validators()[kind].iter_errors(record))
-    if error is not None:
-        return f"{dotted(tuple(error.absolute_path))}: {error.message}" if error.absolute_path else error.message
-    for where, value in non_finite(record):
-        return f"{dotted(where)} is {value!r}"
-    if kind == "evaluation" and record["index"] != len(before) - 1:
+    if not before:
+        if record["kind"] != "header" or record.get("format") != "bebop-journal":
+            return "the first line of a journal is its header (kind 'header', format 'bebop-journal')"
+        return _missing(record, _HEADER, "")
+    if record["kind"] != "evaluation":
+        return f"kind {record['kind']!r} where an evaluation record was expected"
+    validation = record.get("validation")
+    problem = (_missing(record, _EVALUATION, "")
+               or next(filter(None, (_missing(e, _OUTCOME, f"episodes[{i}].")
+                                     for i, e in enumerate(record["episodes"]))), None)
+               or (None if validation is None else _missing(validation, _VALIDATION, "validation."))
+               or (None if validation is None else next(filter(None, (
+                   _missing(s, _OUTCOME, f"validation.seeds[{i}].") for i, s in enumerate(validation["seeds"]))), None)))
+    if problem:
+        return problem
+    for name, value in record["params"].items():
+        if not isinstance(value, (int, float, str)):
+            return f"params.{name} is {value!r}, not a number or a string"
+    if record["index"] != len(before) - 1:
         return f"evaluation index {record['index']} where {len(before) - 1} was expected (a repeated or missing line)"
     return None
+
+
+def _missing(obj: Any, fields: dict[str, Any], prefix: str) -> str | None:
+    """The first field of ``fields`` that ``obj`` lacks or has of another type, as a problem."""
+    if not isinstance(obj, dict):
+        return f"{prefix.rstrip('.') or 'the record'} is not an object"
+    for name, kind in fields.items():
+        value = obj.get(name)
+        if (kind is bool) != isinstance(value, bool) or not isinstance(value, kind):
+            kinds = kind if isinstance(kind, tuple) else (kind,)
+            return f"{prefix}{name} is missing or not {' or '.join(_KIND_NAMES[k] for k in kinds)}"
+    return None
+
+
+_KIND_NAMES = {str: "a string", dict: "an object", list: "a list", int: "an integer", float: "a number",
+               bool: "true or false"}

@@ -236,16 +236,16 @@ def _deep_xml(text: str) -> bytes:
 
 CASES: dict[str, Case] = {
     # The journal: a damaged line is refused at its number, nothing is truncated or re-run.
-    "journal-header-not-json": journal_case(lambda ls: ["{garbage"] + ls[1:], 1, "it is not a JSON object"),
+    "journal-header-not-json": journal_case(lambda ls: ["{garbage"] + ls[1:], 1, "it is not JSON"),
     "journal-header-not-a-header": journal_case(lambda ls: ls[1:2] + ls[1:], 1, "the first line of a journal"),
     "journal-header-without-config": journal_case(
         lambda ls: [json.dumps({k: v for k, v in json.loads(ls[0]).items() if k != "config"})] + ls[1:],
-        1, "'config' is a required property"),
-    "journal-damaged-middle-line": journal_case(lambda ls: ls[:2] + ["{garbage"] + ls[3:], 3, "it is not a JSON object"),
-    "journal-null-record": journal_case(lambda ls: ls[:2] + ["null"] + ls[2:], 3, "it is not a JSON object"),
-    "journal-non-object-record": journal_case(lambda ls: ls[:2] + ["[1, 2]"] + ls[2:], 3, "it is not a JSON object"),
+        1, "config is missing or not an object"),
+    "journal-damaged-middle-line": journal_case(lambda ls: ls[:2] + ["{garbage"] + ls[3:], 3, "it is not JSON"),
+    "journal-null-record": journal_case(lambda ls: ls[:2] + ["null"] + ls[2:], 3, "it is not JSON"),
+    "journal-non-object-record": journal_case(lambda ls: ls[:2] + ["[1, 2]"] + ls[2:], 3, "it is not JSON"),
     "journal-record-missing-keys": journal_case(
-        lambda ls: ls[:2] + ['{"kind": "evaluation", "index": 1}'] + ls[3:], 3, "'stage' is a required property"),
+        lambda ls: ls[:2] + ['{"kind": "evaluation", "index": 1}'] + ls[3:], 3, "stage is missing or not an integer"),
     "journal-repeated-line": journal_case(lambda ls: ls[:3] + ls[2:], 4, "evaluation index 1 where 2 was expected"),
     # Hand-edited trees: refused at the member, by every command.
     "tree-inverted-bounds": tree_case("run", lambda t: t["parameters"][1].update(low=0.05, high=-0.05),

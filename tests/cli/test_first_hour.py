@@ -35,8 +35,9 @@ def bebop_on_terminal(*args, timeout: float = 120, stdout=None) -> tuple[int, st
 
 
 def bebop(*args) -> subprocess.CompletedProcess:
+    env = {k: v for k, v in os.environ.items() if k != "BEBOP_VERBOSE"}  # an in-process `bebop --debug` sets it
     return subprocess.run([sys.executable, "-m", "bebop_dsl", *map(str, args)], cwd=ROOT, capture_output=True,
-                          text=True, env=dict(os.environ, PYTHONPATH=str(ROOT)), timeout=600)
+                          text=True, env=dict(env, PYTHONPATH=str(ROOT)), timeout=600)
 
 
 def test_tune_shows_budget_steps_best_validation_and_eta_on_a_terminal(tmp_path):

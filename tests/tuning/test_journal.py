@@ -36,15 +36,21 @@ def lines_with(damage):
 
 
 @pytest.mark.parametrize("damage, line, problem", [
-    (lambda ls: ["{not json"] + ls[1:], 1, "not a JSON object"),
+    (lambda ls: ["{not json"] + ls[1:], 1, "it is not JSON"),
     (lambda ls: [json.dumps(evaluation(0))] + ls[1:], 1, "first line of a journal is its header"),
-    (lambda ls: [json.dumps({k: v for k, v in HEADER.items() if k != "config"})] + ls[1:], 1, "'config' is a required property"),
-    (lambda ls: ls[:2] + ["null"] + ls[2:], 3, "not a JSON object"),
-    (lambda ls: ls[:2] + ["[1, 2]"] + ls[2:], 3, "not a JSON object"),
-    (lambda ls: ls[:2] + ['{"kind": "evaluation", "index": 1}'] + ls[3:], 3, "'stage' is a required property"),
+    (lambda ls: [json.dumps({k: v for k, v in HEADER.items() if k != "config"})] + ls[1:], 1, "config is missing or not an object"),
+    (lambda ls: ls[:2] + ["null"] + ls[2:], 3, "it is not JSON"),
+    (lambda ls: ls[:2] + ["[1, 2]"] + ls[2:], 3, "it is not JSON"),
+    (lambda ls: ls[:2] + ['{"kind": "evaluation", "index": 1}'] + ls[3:], 3, "stage is missing or not an integer"),
     (lambda ls: ls[:3] + ls[2:], 4, "index 1 where 2 was expected"),
     (lambda ls: ls[:2] + ls[3:], 3, "index 2 where 1 was expected"),
-    (lambda ls: ls[:2] + ["", *ls[2:]], 3, "not a JSON object"),
+    (lambda ls: ls[:2] + ["", *ls[2:]], 3, "it is not JSON"),
+    (lambda ls: ls[:2] + [ls[2].replace('"value": 1.0', '"value": NaN')] + ls[3:], 3, "finite numbers only"),
+    (lambda ls: ls[:2] + [ls[2].replace('"value": 1.0', '"value": 1e400')] + ls[3:], 3, "finite numbers only"),
+    (lambda ls: ls[:2] + [ls[2].replace('"episodes": []', '"episodes": [{"seed": 1}]')] + ls[3:], 3,
+     "episodes[0].steps is missing or not an integer"),
+    (lambda ls: ls[:2] + [ls[2].replace('"validation": null', '"validation": {"episodes": 1}')] + ls[3:], 3,
+     "validation.success_rate is missing"),
     (lambda ls: ls[:2] + [ls[2].replace('"kind": "evaluation"', '"kind": "header"')] + ls[3:], 3, "kind 'header'"),
 ])
 def test_a_damaged_line_is_refused_at_its_number_and_nothing_changes(tmp_path, damage, line, problem):
