@@ -30,3 +30,6 @@ MAX_TREE_DEPTH with expressions at MAX_EXPR_DEPTH needs about 195."""
 
 MAX_XML_DEPTH = MAX_TREE_DEPTH + 2
 """Element nesting of a BT.CPP XML file: <root>, <BehaviorTree>, then the tree."""
+
+MAX_LINE_BYTES = 64 * 1024 * 1024
+"""One line of a tuning journal (one record); a longer line is not a record."""

@@ -88,15 +88,16 @@ class _Builder(Transformer):
     def __init__(self, path: str):
         super().__init__(visit_tokens=False)
         self.path = path
-        self._depths: dict[int, int] = {}  # id of a compound expression -> its nesting depth
+        # id of a compound expression -> (its nesting depth, itself: held so the id is not reused)
+        self._depths: dict[int, tuple[int, m.Expr]] = {}
 
     def _nested(self, expr: m.Expr, *parts: m.Expr) -> m.Expr:
         """``expr`` built from ``parts``; refused past MAX_EXPR_DEPTH (checking it would recurse)."""
-        depth = 1 + max((self._depths.get(id(p), 1) for p in parts), default=0)
+        depth = 1 + max((self._depths.get(id(p), (1, p))[0] for p in parts), default=0)
         if depth > MAX_EXPR_DEPTH:
             raise _GrammarMisuse(expr.pos, f"expression nested deeper than {MAX_EXPR_DEPTH} levels, the limit "
                                            "(docs/limits.md)")
-        self._depths[id(expr)] = depth
+        self._depths[id(expr)] = (depth, expr)
         return expr
 
     def __default__(self, data, children, meta):

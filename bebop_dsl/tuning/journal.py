@@ -29,8 +29,8 @@ from pathlib import Path
 from typing import Any
 
 from bebop_dsl.errors import BebopError, Diagnostic
+from bebop_dsl.limits import MAX_LINE_BYTES
 
-MAX_LINE_BYTES = 64 * 1024 * 1024  # one record; a larger "line" is not a journal
 
 
 @dataclass(frozen=True)
