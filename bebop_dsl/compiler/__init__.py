@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from bebop_dsl.errors import BebopError, Diagnostic, read_text
+from bebop_dsl.limits import MAX_FILE_BYTES
 from bebop_dsl.compiler import model
 from bebop_dsl.compiler.check import EnvCheck, check_domain, check_task
 from bebop_dsl.compiler.reachability import Workspace, reachability_warnings
@@ -20,7 +21,7 @@ from bebop_dsl.compiler.expand import expand
 from bebop_dsl.compiler.parse import parse_domain, parse_task
 from bebop_dsl.compiler.plan import plan
 from bebop_dsl.compiler.trim import trim
-from bebop_dsl.treefile import dumps
+from bebop_dsl.treefile import dumps, validate_tree
 
 
 @dataclass(frozen=True)
@@ -84,6 +85,7 @@ def compile_texts(sources: Sources, backend: BackendView | None = None,
         raise _with_sources(err, sources) from None
     doc = emit_tree(root, domain, task, sources.domain_text.encode("utf-8"), sources.task_text.encode("utf-8"),
                     {"domain": sources.domain_path, "task": sources.task_path})
+    validate_tree(doc, sources.task_path)  # the compiler writes nothing a reader of tree.json refuses
     if warnings is not None and backend is not None:
         box = backend.workspace(doc["backend"], doc["env"])
         warnings.extend(reachability_warnings(doc, box, [(task.path, g.pos.line, g.pos.col) for g in task.goals]))
@@ -106,4 +108,8 @@ def compile_files(domain_path: str, task_path: str, backend: BackendView | None 
 def compile_to_text(domain_path: str, task_path: str, backend: BackendView | None = None,
                     warnings: list[Diagnostic] | None = None) -> str:
     """Compile files to the canonical tree.json text."""
-    return dumps(compile_files(domain_path, task_path, backend, warnings))
+    text = dumps(compile_files(domain_path, task_path, backend, warnings))
+    if len(text.encode("utf-8")) > MAX_FILE_BYTES:  # every reader would refuse it
+        raise BebopError([Diagnostic(task_path, None, None, f"the compiled tree is larger than "
+                                     f"{MAX_FILE_BYTES // (1024 * 1024)} MiB, the limit for a tree.json (docs/limits.md)")])
+    return text

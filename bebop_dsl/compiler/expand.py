@@ -22,6 +22,7 @@ from dataclasses import dataclass, field, replace
 from bebop_dsl.compiler import model as m
 from bebop_dsl.compiler.model import literal_value
 from bebop_dsl.errors import BebopError, Diagnostic
+from bebop_dsl.limits import MAX_TREE_DEPTH, MAX_TREE_NODES
 from bebop_dsl.compiler.ground import Fact, GroundBehavior, bind_call, format_label
 from bebop_dsl.compiler.plan import PlanNode
 
@@ -52,6 +53,18 @@ class Expander:
         self.domain, self.task = domain, task
         self.counts: dict[str, int] = {}  # name -> nodes of that name expanded so far
         self.matched: set[int] = set()    # ids of the single-node overrides that found their node
+        self.nodes = 0
+        self.repeats: list[m.Pos] = []  # the `repeat`s being expanded, outermost first
+
+    def made(self, node: TreeNode) -> TreeNode:
+        """Count a new node; past MAX_TREE_NODES the expansion stops (`repeat` multiplies)."""
+        self.nodes += 1
+        if self.nodes > MAX_TREE_NODES:
+            path, pos = (self.domain.path, self.repeats[0]) if self.repeats else node.source
+            raise BebopError([Diagnostic(path, pos.line or None, pos.col or None,
+                                         f"the expanded tree has more than {MAX_TREE_NODES:,} nodes, the limit "
+                                         "(docs/limits.md)")])
+        return node
 
     def number(self, names: list[str]) -> dict[str, int]:
         """The index of the node being expanded under each of its names."""
@@ -63,7 +76,7 @@ class Expander:
 
     def plan_node(self, p: PlanNode) -> TreeNode:
         if p.kind in ("sequence", "sequence_memory", "fallback"):
-            out = TreeNode(p.kind, p.kind, p.kind, p.source)
+            out = self.made(TreeNode(p.kind, p.kind, p.kind, p.source))
             out.children = self.splice(p.kind, [self.plan_node(c) for c in p.children])
             return out
         if p.kind == "condition":
@@ -99,8 +112,8 @@ class Expander:
         for decl in params:  # a label may show parameters at their defaults: "door angle > 0.3"
             label_values[decl.name] = literal_value(decl.default) if decl.default is not None else "?"
         label = format_label(cond.label, cond.name, label_values if cond.label else values)
-        return TreeNode("condition", cond.name, label, p.source, args=values,
-                        arg_types={a.name: a.type.kind for a in cond.args}, params=params, check=cond.check)
+        return self.made(TreeNode("condition", cond.name, label, p.source, args=values,
+                                  arg_types={a.name: a.type.kind for a in cond.args}, params=params, check=cond.check))
 
     def behavior(self, g: GroundBehavior) -> TreeNode:
         """Expand a ground planning behavior of any kind."""
@@ -118,10 +131,10 @@ class Expander:
         label_of = alias if alias is not None and alias.decl.label is not None else g
         max_calls = (alias.decl.max_calls if alias is not None else None) or decl.max_calls or 1
         label = format_label(label_of.decl.label, decl.name, label_of.binding)
-        return TreeNode("action", decl.name, label, (self.domain.path, planner_view.decl.pos),
-                        args=dict(g.binding), arg_types={a.name: a.type.kind for a in decl.args},
-                        params=self.params(decl, alias.decl if alias is not None else None, label),
-                        run=decl.run, max_calls=max_calls, posts=planner_view.posts(self.domain))
+        return self.made(TreeNode("action", decl.name, label, (self.domain.path, planner_view.decl.pos),
+                                  args=dict(g.binding), arg_types={a.name: a.type.kind for a in decl.args},
+                                  params=self.params(decl, alias.decl if alias is not None else None, label),
+                                  run=decl.run, max_calls=max_calls, posts=planner_view.posts(self.domain)))
 
     def composite(self, g: GroundBehavior) -> TreeNode:
         node = self.body(g.decl.body, g)
@@ -132,7 +145,7 @@ class Expander:
         return node
 
     def body(self, item: m.BodySeq, g: GroundBehavior) -> TreeNode:
-        out = TreeNode(item.kind, item.kind, item.kind, (self.domain.path, item.pos))
+        out = self.made(TreeNode(item.kind, item.kind, item.kind, (self.domain.path, item.pos)))
         out.children = self.splice(item.kind, self.items(item.items, g))
         return out
 
@@ -140,8 +153,10 @@ class Expander:
         out = []
         for item in items:
             if isinstance(item, m.BodyRepeat):
+                self.repeats.append(item.pos)
                 for _ in range(item.count):
                     out.extend(self.items(item.items, g))
+                self.repeats.pop()
             elif isinstance(item, m.BodySeq):
                 out.append(self.body(item, g))
             else:
@@ -157,8 +172,10 @@ class Expander:
 
     def overridden(self, p: m.ParamDecl, names: list[str], index: dict[str, int], label: str) -> m.ParamDecl:
         """``p`` after the task's overrides naming it under any of ``names``: those naming the
-        behavior first (later names win), then those naming this very node."""
+        behavior first (later names win), then those naming this very node. A range given to a
+        parameter an earlier override fixed is an error."""
         mine = [ov for ov in self.task.overrides if ov.param == p.name and ov.behavior in names]
+        fixed_by = None
         for ov in sorted(mine, key=lambda ov: (ov.index is not None or ov.label is not None, names.index(ov.behavior))):
             if ov.index is not None and ov.index != index[ov.behavior]:
                 continue
@@ -166,7 +183,12 @@ class Expander:
                 continue
             if ov.index is not None or ov.label is not None:
                 self.matched.add(id(ov))
+            if fixed_by is not None and ov.fixed is None:  # `reach.offset = ...` and `open_door.offset in ...`
+                raise BebopError([Diagnostic(self.task.path, ov.pos.line, ov.pos.col,
+                                             f"`{ov.target}.{ov.param}` gives a range to a parameter "
+                                             f"`{fixed_by.target}.{fixed_by.param}` fixes (line {fixed_by.pos.line})")])
             p = apply_override(p, ov)
+            fixed_by = ov if ov.fixed is not None else fixed_by
         return p
 
     def check_single_node_overrides(self) -> None:
@@ -192,7 +214,7 @@ def apply_override(p: m.ParamDecl, ov: m.OverrideDecl) -> m.ParamDecl:
     ``override b.p = value`` instead turns the parameter into a fixed one.
     """
     if ov.fixed is not None:
-        kind = {"real": "float", "int": "int", "vec3": "vec3"}[p.kind]
+        kind = {"real": "float", "int": "int", "vec3": "vec3"}.get(p.kind, p.kind)  # fixed twice: stays fixed
         return m.ParamDecl(p.name, kind, False, default=ov.fixed, pos=p.pos)
     default = ov.default if ov.default is not None else p.default
     if ov.default is None and p.default is not None:
@@ -211,4 +233,18 @@ def expand(plan: PlanNode, domain: m.Domain, task: m.Task) -> TreeNode:
     root = expander.plan_node(plan)
     root.spliceable = False
     expander.check_single_node_overrides()
+    check_depth(root)
     return root
+
+
+def check_depth(root: TreeNode) -> None:
+    """Refuse a tree deeper than MAX_TREE_DEPTH (composites nest), at its deepest node's source."""
+    stack = [(root, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > MAX_TREE_DEPTH:
+            path, pos = node.source
+            raise BebopError([Diagnostic(path, pos.line or None, pos.col or None,
+                                         f"the expanded tree is deeper than {MAX_TREE_DEPTH} levels, the limit "
+                                         "(docs/limits.md)")])
+        stack.extend((child, depth + 1) for child in node.children)

@@ -57,8 +57,10 @@ import copy
 import re
 import xml.etree.ElementTree as ET
 from typing import Any, Mapping
+from xml.parsers import expat
 from xml.sax.saxutils import escape, quoteattr
 
+from bebop_dsl.limits import MAX_XML_DEPTH
 from bebop_dsl.runtime.params import ParameterValues
 
 #: bebop composite type -> BT.CPP v4 control node (see the module docstring for why).
@@ -81,7 +83,13 @@ _ACTION_PORTS = ("primitive", "max_calls")
 
 
 class BTCPPFormatError(ValueError):
-    """The tree cannot be written as BT.CPP XML, or the XML is not a bebop export."""
+    """The tree cannot be written as BT.CPP XML (``node``: the id of the node at fault), or the
+    XML is not a bebop export (``position``: the (line, col) in the XML, when known)."""
+
+    def __init__(self, message: str, position: tuple[int, int] | None = None, node: str | None = None):
+        super().__init__(message)
+        self.position = position
+        self.node = node
 
 
 # --- names --------------------------------------------------------------------------------
@@ -134,7 +142,9 @@ def decode(text: str, like: Any = None) -> Any:
     if isinstance(like, str):
         return text
     if isinstance(like, bool):
-        return {"true": True, "false": False}[text]
+        if text not in ("true", "false"):
+            raise BTCPPFormatError(f"expected true or false, got {text!r}")
+        return text == "true"
     if isinstance(like, (list, tuple)) or (like is None and ";" in text):
         items = text.split(";") if text else []
         likes = list(like) if isinstance(like, (list, tuple)) else [None] * len(items)
@@ -194,9 +204,10 @@ def _leaf_ports(spec: dict, params: list[tuple[str, list[dict]]], values: dict) 
     seen: set[str] = set()
     for port, *_ in ports:
         if port in _RESERVED or port.startswith("_") or not port[:1].isalpha():
-            raise BTCPPFormatError(f"node {spec['id']}: {port!r} cannot be a BT.CPP port name")
+            raise BTCPPFormatError(f"node {spec['id']}: {port!r} cannot be a BT.CPP port name", node=spec["id"])
         if port in seen:
-            raise BTCPPFormatError(f"node {spec['id']}: two ports named {port!r} (an argument and a parameter?)")
+            raise BTCPPFormatError(f"node {spec['id']}: two ports named {port!r} (an argument and a parameter?)",
+                                   node=spec["id"])
         seen.add(port)
     return ports
 
@@ -240,12 +251,12 @@ def export_btcpp(tree: dict, values: Mapping[str, Any] | ParameterValues | None 
             lines.append(f"{pad}</{COMPOSITES[kind]}>")
             return
         if kind not in ("action", "condition"):
-            raise BTCPPFormatError(f"node {spec['id']}: unknown node type {kind!r}")
+            raise BTCPPFormatError(f"node {spec['id']}: unknown node type {kind!r}", node=spec["id"])
         tag = node_type(spec["name"])
         model = models.setdefault(tag, {"kind": kind, "behavior": spec["name"], "ports": {}})
         if model["kind"] != kind or model["behavior"] != spec["name"]:
             raise BTCPPFormatError(f"node {spec['id']}: node type {tag} already stands for the "
-                                   f"{model['kind']} {model['behavior']!r}")
+                                   f"{model['kind']} {model['behavior']!r}", node=spec["id"])
         ports = _leaf_ports(spec, params.get(spec["id"], []), current)
         attrs = "".join(f" {port}={quoteattr(encode(value))}" for port, _, _, value in ports)
         lines.append(f"{pad}<{tag} name={name}{attrs}/>")
@@ -291,19 +302,62 @@ def _models(doc: ET.Element) -> dict[str, dict]:
     return models
 
 
-def import_btcpp(xml: str, original_tree: dict | None = None) -> dict:
+def parse_xml(xml: str | bytes) -> tuple[ET.Element, dict[ET.Element, tuple[int, int]]]:
+    """The document and the (line, col) where each element starts.
+
+    Bytes are decoded as their XML declaration says (UTF-8 without one). A DOCTYPE is refused
+    outright: a bebop export has none, and refusing it refuses every entity (external ones,
+    entity bombs) with it. Elements nested past MAX_XML_DEPTH are refused too.
+    """
+    parser = expat.ParserCreate("utf-8" if isinstance(xml, str) else None)
+    builder = ET.TreeBuilder()
+    positions: dict[ET.Element, tuple[int, int]] = {}
+    depth = 0
+
+    def here() -> tuple[int, int]:
+        return parser.CurrentLineNumber, parser.CurrentColumnNumber + 1
+
+    def start(tag: str, attrs: dict[str, str]) -> None:
+        nonlocal depth
+        depth += 1
+        if depth > MAX_XML_DEPTH:
+            raise BTCPPFormatError(f"elements nested deeper than {MAX_XML_DEPTH} levels, the limit (docs/limits.md)",
+                                   here())
+        positions[builder.start(tag, attrs)] = here()
+
+    def end(tag: str) -> None:
+        nonlocal depth
+        depth -= 1
+        builder.end(tag)
+
+    def refuse_dtd(*_) -> None:
+        raise BTCPPFormatError("invalid XML: a DOCTYPE is not allowed (a bebop export has none; "
+                               "entities are refused)", here())
+
+    parser.StartElementHandler, parser.EndElementHandler = start, end
+    parser.CharacterDataHandler = builder.data
+    parser.StartDoctypeDeclHandler = parser.EntityDeclHandler = refuse_dtd
+    try:
+        parser.Parse(xml.encode("utf-8") if isinstance(xml, str) else xml, True)
+    except expat.ExpatError as err:
+        raise BTCPPFormatError(f"invalid XML: {expat.ErrorString(err.code)}", (err.lineno, err.offset + 1)) from None
+    except LookupError as err:  # the declaration names an encoding Python does not know
+        raise BTCPPFormatError(f"invalid XML: {err}", (1, 1)) from None
+    return builder.close(), positions
+
+
+def import_btcpp(xml: str | bytes, original_tree: dict | None = None) -> dict:
     """Rebuild tree.json from BT.CPP XML written by `export_btcpp` (perhaps edited in Groot2).
 
     With `original_tree`, every node is matched by id to the original's node and the result is a
     complete tree.json whose structure and parameter values are the XML's (see the module
-    docstring). Raises BTCPPFormatError for XML that bebop cannot read back: an element without
-    a bebop id, an id the original lacks, an argument or primitive that differs from the
-    original (those are compiled into expressions: recompile instead), a missing port.
+    docstring); check it with `treefile.validate_tree` (`bebop import` does, placing each problem
+    at its element with :func:`node_positions`). Raises BTCPPFormatError, at the element when it
+    is known, for XML that bebop cannot read back: an element without a bebop id, an id the
+    original lacks, an argument or primitive that differs from the original (those are compiled
+    into expressions: recompile instead), a missing port.
     """
-    try:
-        doc = ET.fromstring(xml)
-    except ET.ParseError as exc:
-        raise BTCPPFormatError(f"invalid XML: {exc}") from None
+    doc, positions = parse_xml(xml)
     models = _models(doc)
     original_nodes = {s["id"]: s for s in _walk(original_tree["root"])} if original_tree else {}
     original_params = _param_ports(original_tree) if original_tree else {}
@@ -312,6 +366,13 @@ def import_btcpp(xml: str, original_tree: dict | None = None) -> dict:
     behavior_counts: dict[str, int] = {}
 
     def build(element: ET.Element) -> dict:
+        try:
+            return build_node(element)
+        except BTCPPFormatError as err:
+            err.position = err.position or positions.get(element)  # the innermost element at fault
+            raise
+
+    def build_node(element: ET.Element) -> dict:
         name = element.get("name") or ""
         node_id = node_id_of(name)
         if not re.fullmatch(r"n\d+", node_id):
@@ -343,7 +404,11 @@ def import_btcpp(xml: str, original_tree: dict | None = None) -> dict:
                                        f"not a <{element.tag}>")
             groups = original_params.get(node_id, [])
             for arg, value in spec.get("args", {}).items():
-                if arg not in attrs or decode(attrs[arg], value) != value:
+                try:
+                    same = arg in attrs and decode(attrs[arg], value) == value
+                except BTCPPFormatError:  # not even of the argument's kind
+                    same = False
+                if not same:
                     raise BTCPPFormatError(f"node {node_id}: argument {arg!r} is {attrs.get(arg)!r} in the XML but "
                                            f"{encode(value)!r} in the tree (recompile to change arguments)")
             if spec["type"] == "action":
@@ -377,7 +442,11 @@ def import_btcpp(xml: str, original_tree: dict | None = None) -> dict:
                 parameters.append({**copy.deepcopy(member), "default": v})
         return spec
 
-    root = build(_main_tree(doc)[0])
+    try:
+        root = build(_main_tree(doc)[0])
+    except BTCPPFormatError as err:
+        err.position = err.position or positions.get(doc)
+        raise
     if original_tree is None:
         return {"format": "bebop-tree", "version": 1, "task": doc.get("main_tree_to_execute"),
                 "root": root, "parameters": parameters}
@@ -385,6 +454,13 @@ def import_btcpp(xml: str, original_tree: dict | None = None) -> dict:
     tree["root"] = root
     tree["parameters"] = parameters
     return tree
+
+
+def node_positions(xml: str | bytes) -> dict[str, tuple[int, int]]:
+    """(line, col) of the element of each bebop node id in an XML document (to place a problem
+    found in the tree imported from it)."""
+    _, positions = parse_xml(xml)
+    return {node_id_of(element.get("name") or ""): at for element, at in positions.items()}
 
 
 def _port_int(attrs: dict, port: str, node_id: str) -> int:

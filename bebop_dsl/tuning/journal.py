@@ -9,9 +9,12 @@ Reading never loses a finished evaluation:
 
 - :meth:`Journal.read` is read-only (what ``bebop report`` and the bench scripts use): it
   returns every record and says whether the last line was torn;
-- a damaged line anywhere else (not JSON, or not a record) makes :meth:`Journal.read` raise a
-  :class:`BebopError` naming its line: such a journal was edited or corrupted, and resuming
-  from part of it would silently re-run and overwrite later evaluations;
+- a damaged line anywhere else (not JSON, not an object, a header that is not the first line,
+  a number that is not finite, a record without the fields replaying and the report need or
+  with one of the wrong type, an evaluation index out of sequence) makes
+  :meth:`Journal.read` raise a :class:`BebopError` naming its line, and nothing is changed: such
+  a journal was edited or corrupted, and resuming from part of it would silently re-run and
+  overwrite later evaluations;
 - :meth:`Journal.repair_torn_tail` (what ``--resume`` calls) moves a torn last line to
   ``journal.jsonl.torn`` beside the journal before the run appends again, so even the bytes of
   an unfinished record are kept.
@@ -19,14 +22,15 @@ Reading never loses a finished evaluation:
 from __future__ import annotations
 
 import json
+import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from bebop_dsl.errors import BebopError, Diagnostic
+from bebop_dsl.limits import MAX_LINE_BYTES
 
-MAX_LINE_BYTES = 64 * 1024 * 1024  # one record; a larger "line" is not a journal
 
 
 @dataclass(frozen=True)
@@ -75,20 +79,21 @@ class Journal:
             if end < 0:  # no newline: a write that did not finish, unless all but the newline landed
                 tail = data[start:]
                 record = _parse(tail)
-                return JournalContents(records + [record], b"") if record is not None else JournalContents(records, tail)
-            line = data[start:end]
-            record = _parse(line)
-            if record is None:
-                self._damaged(number, line)
+                if record is not None and _problem(record, records) is None:
+                    return JournalContents(records + [record], b"")
+                return JournalContents(records, tail)
+            record = _parse(data[start:end])
+            problem = "it is not JSON (finite numbers only) of an object with a kind" if record is None else _problem(record, records)
+            if problem:
+                self._damaged(number, problem)
             records.append(record)
             start = end + 1
         return JournalContents(records)
 
-    def _damaged(self, number: int, line: bytes) -> None:
-        what = "is not a journal record" if line.strip() else "is empty"
-        hint = ("; it was edited or corrupted, so the run cannot be resumed from it safely: restore the line, "
-                "or remove it and every line after it to resume from the evaluations before it")
-        raise BebopError([Diagnostic(str(self.path), number, 1, f"line {number} {what}{hint}")])
+    def _damaged(self, number: int, problem: str) -> None:
+        hint = ("; the journal was edited or corrupted, so the run cannot be resumed from it safely: restore the "
+                "line, or remove it and every line after it to resume from the evaluations before it")
+        raise BebopError([Diagnostic(str(self.path), number, 1, f"line {number} is damaged: {problem}{hint}")])
 
     def repair_torn_tail(self) -> int:
         """Move a torn last line aside (to ``journal.jsonl.torn``) so appending can go on, and
@@ -113,11 +118,73 @@ class Journal:
 
 
 def _parse(line: bytes) -> dict[str, Any] | None:
-    """A record (a JSON object with a ``kind``), or None."""
+    """A JSON object with a ``kind``, or None."""
     if len(line) > MAX_LINE_BYTES:
         return None
     try:
-        record = json.loads(line)
-    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError):
+        record = json.loads(line, parse_constant=_not_finite, parse_float=_finite)
+    except (ValueError, RecursionError):  # not JSON, not UTF-8, not finite, an integer past 4300 digits, too deep
         return None
     return record if isinstance(record, dict) and isinstance(record.get("kind"), str) else None
+
+
+def _not_finite(text: str) -> float:
+    raise ValueError(f"{text} is not a finite number")
+
+
+def _finite(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):  # 1e400
+        raise ValueError(f"{text} is not a finite number")
+    return value
+
+
+# What replaying a run and writing its report read from each record (other fields may be there
+# too), checked by hand: a JSON schema took 15-20 ms a record, minutes for a long run's journal.
+_NUMBER = (int, float)
+_HEADER = {"format": str, "tree_sha256": str, "config": dict, "parameters": list}
+_EVALUATION = {"index": int, "stage": int, "params": dict, "value": _NUMBER, "steps": int, "cum_steps": int,
+               "elapsed": _NUMBER, "episodes": list}
+_VALIDATION = {"episodes": int, "success_rate": _NUMBER, "mean_dense_reward": _NUMBER, "seeds": list}
+_OUTCOME = {"seed": int, "steps": int, "reward": _NUMBER, "success": bool, "status": str}  # an episode, a seed
+
+
+def _problem(record: dict[str, Any], before: list[dict[str, Any]]) -> str | None:
+    """Why ``record`` cannot follow the records ``before`` it, or None."""
+    if not before:
+        if record["kind"] != "header" or record.get("format") != "bebop-journal":
+            return "the first line of a journal is its header (kind 'header', format 'bebop-journal')"
+        return _missing(record, _HEADER, "")
+    if record["kind"] != "evaluation":
+        return f"kind {record['kind']!r} where an evaluation record was expected"
+    validation = record.get("validation")
+    problem = (_missing(record, _EVALUATION, "")
+               or next(filter(None, (_missing(e, _OUTCOME, f"episodes[{i}].")
+                                     for i, e in enumerate(record["episodes"]))), None)
+               or (None if validation is None else _missing(validation, _VALIDATION, "validation."))
+               or (None if validation is None else next(filter(None, (
+                   _missing(s, _OUTCOME, f"validation.seeds[{i}].") for i, s in enumerate(validation["seeds"]))), None)))
+    if problem:
+        return problem
+    for name, value in record["params"].items():
+        if not isinstance(value, (int, float, str)):
+            return f"params.{name} is {value!r}, not a number or a string"
+    if record["index"] != len(before) - 1:
+        return f"evaluation index {record['index']} where {len(before) - 1} was expected (a repeated or missing line)"
+    return None
+
+
+def _missing(obj: Any, fields: dict[str, Any], prefix: str) -> str | None:
+    """The first field of ``fields`` that ``obj`` lacks or has of another type, as a problem."""
+    if not isinstance(obj, dict):
+        return f"{prefix.rstrip('.') or 'the record'} is not an object"
+    for name, kind in fields.items():
+        value = obj.get(name)
+        if (kind is bool) != isinstance(value, bool) or not isinstance(value, kind):
+            kinds = kind if isinstance(kind, tuple) else (kind,)
+            return f"{prefix}{name} is missing or not {' or '.join(_KIND_NAMES[k] for k in kinds)}"
+    return None
+
+
+_KIND_NAMES = {str: "a string", dict: "an object", list: "a list", int: "an integer", float: "a number",
+               bool: "true or false"}

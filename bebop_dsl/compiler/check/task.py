@@ -41,7 +41,12 @@ def check_task(task: m.Task, source: str, domain: m.Domain, check_env: EnvCheck 
     c.check_unique(task.objects, "object")
     known_tags = domain_tags(domain)
     scope = {m.NONE_FRAME: "frame"}
+    bound: dict[str, m.ObjectDecl] = {}
     for obj in task.objects:
+        first = bound.setdefault(obj.binding, obj)
+        if first is not obj:  # one thing in the world under two names: facts about one would not follow the other
+            c.report(obj.pos, f"`{obj.name}` is bound to `{obj.binding}`, like `{first.name}` on line {first.pos.line}; "
+                              "each object must be a different entity")
         if obj.name == m.NONE_FRAME:
             c.report(obj.pos, "`none` is the built-in task origin frame and cannot be an object name")
             continue
@@ -81,7 +86,12 @@ def check_task(task: m.Task, source: str, domain: m.Domain, check_env: EnvCheck 
         if a.center is not None and a.primitive in never:
             c.report(never[a.primitive].pos, f"`affordance {a.primitive} none` conflicts with the region "
                                              f"on line {a.pos.line}")
+    first_override: dict[tuple[str, str], m.Pos] = {}
     for ov in task.overrides:
+        first = first_override.setdefault((ov.target, ov.param), ov.pos)
+        if first is not ov.pos:
+            c.report(ov.pos, f"`{ov.target}.{ov.param}` is overridden twice (first on line {first.line})")
+            continue
         b = domain.behavior(ov.behavior)
         cond = domain.condition(ov.behavior) if b is None else None
         if b is None and cond is None:
