@@ -19,8 +19,9 @@ defaults only; refused for a goal file that sets one), bebop-uniform (an all-uni
 design), bebop-cascaded, trees-std (plain across-tree uncertainty), random (random search with
 the same evaluation strategy), and the reward ablation uniform-env-reward / uniform-goal-reward
 (a uniform design, trained on the environment's reward or the goal reward); the search variants
-bebop-prior (a πBO prior at the tree's defaults), bebop-small (a 10-point initial design) and
-bebop-prior-small (both); and the peers optuna-tpe, smac and cmaes (`pip install -e ".[peers]"`),
+bebop-prior (a πBO prior at the tree's defaults), bebop-small (a 10-point initial design),
+bebop-prior-small (both) and bebop-coordinate (a one-parameter-at-a-time design around the
+defaults); and the peers optuna-tpe, smac and cmaes (`pip install -e ".[peers]"`),
 each through the same tuner, evaluation, seeds and budget.
 """
 from __future__ import annotations
@@ -47,6 +48,7 @@ METHODS = {
     "bebop-prior": ["--prior", "defaults"],
     "bebop-prior-small": ["--prior", "defaults", "--n-initial", "10"],
     "bebop-small": ["--n-initial", "10"],
+    "bebop-coordinate": ["--design", "coordinate"],
     # peers through the same tuner (pip install -e ".[peers]")
     "optuna-tpe": ["--search", "optuna-tpe"],
     "smac": ["--search", "smac"],

@@ -22,9 +22,10 @@ import numpy as np
 from .space import SearchSpace
 from .acquisition import GaussianPrior
 
-__all__ = ["RandomDesign", "default_n_initial", "DESIGN_STARTS"]
+__all__ = ["RandomDesign", "CoordinateDesign", "default_n_initial", "DESIGN_STARTS", "DESIGNS"]
 
 DESIGN_STARTS = ("defaults", "random")
+DESIGNS = ("random", "coordinate")
 
 
 def default_n_initial(space: SearchSpace) -> int:
@@ -65,3 +66,41 @@ class RandomDesign:
         if self.prior is not None:
             return {**self.space.defaults(), **self.prior.means}
         return self.space.defaults() if self.start == "defaults" else None
+
+
+class CoordinateDesign:
+    """The defaults, then one dimension at a time moved across its range, the others kept at
+    their defaults (a one-factor-at-a-time screen around the starting point).
+
+    Point 0 is the defaults; then, for each of the fractions 0, 1, 1/4, 3/4 of the range in
+    turn, every dimension at that fraction (a discrete dimension at its nearest member), skipping
+    points equal to one already listed. When the defaults are nearly right — bebop's domain
+    defaults aim at the planned target — the few parameters that are not are found along their
+    own axis in 4·D + 1 evaluations, where a uniform design of 10·D rarely puts the other
+    parameters near their defaults at the same time. Past its end it draws uniform points.
+    """
+
+    FRACTIONS = (0.0, 1.0, 0.25, 0.75)
+
+    def __init__(self, space: SearchSpace):
+        self.space = space
+        start = space.to_unit(space.defaults())
+        self.points = [space.defaults()]
+        seen = {space.to_unit(self.points[0]).tobytes()}
+        for fraction in self.FRACTIONS:
+            for j, dim in enumerate(space.dims):
+                u = start.copy()
+                u[j] = fraction
+                u = np.array([d.quantize(np.array([v]))[0] for d, v in zip(space.dims, u)])
+                if u.tobytes() not in seen:
+                    seen.add(u.tobytes())
+                    self.points.append(space.from_unit(u))
+
+    def __len__(self) -> int:
+        return len(self.points)
+
+    def params(self, k: int, rng: np.random.Generator) -> dict:
+        """Design point number ``k`` (0-based) as a parameter dict."""
+        if k < len(self.points):
+            return dict(self.points[k])
+        return self.space.from_unit(self.space.sample_unit(rng, 1)[0])

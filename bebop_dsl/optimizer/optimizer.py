@@ -45,7 +45,7 @@ import numpy as np
 
 from .space import SearchSpace
 from .acquisition import ExpectedImprovement, GaussianPrior, PriorWeighted
-from .initial_design import RandomDesign, default_n_initial
+from .initial_design import DESIGNS, CoordinateDesign, RandomDesign, default_n_initial
 from .maximizer import LocalSearch
 from .surrogate import ExtraTreesSurrogate
 
@@ -73,6 +73,10 @@ class Optimizer:
     design_start:
         ``"defaults"`` (point 0 is the space's defaults, as HyperMapper's design does) or
         ``"random"`` (every design point uniform).
+    design:
+        ``"random"`` (the paper's: uniform points, or prior-shaped ones with priors) or
+        ``"coordinate"`` (the defaults, then one dimension at a time across its range:
+        :class:`~.initial_design.CoordinateDesign`; ``n_initial`` then defaults to its size).
     priors:
         ``{name: mean}`` — Gaussian beliefs about the optimum (stds from the space), applied
         πBO-style: ``EI(x) * prior(x)^(prior_beta / n)``; also shapes the initial design.
@@ -90,7 +94,8 @@ class Optimizer:
     def __init__(self, space: SearchSpace, seed: int = 0, search: str = "bo",
                  uncertainty: str = "distance", n_initial: int | None = None,
                  priors: Mapping[str, Any] | None = None, prior_beta: float = 10.0,
-                 n_trees: int = 100, xi: float = 0.0, lie: str = "min", design_start: str = "defaults"):
+                 n_trees: int = 100, xi: float = 0.0, lie: str = "min", design_start: str = "defaults",
+                 design: str = "random"):
         if search not in ("bo", "random"):
             raise ValueError(f"search must be 'bo' or 'random', got {search!r}")
         if uncertainty not in ("distance", "trees"):
@@ -99,11 +104,18 @@ class Optimizer:
             raise ValueError(f"lie must be 'min', 'mean' or 'max', got {lie!r}")
         if len(space) == 0:
             raise ValueError("the search space has no dimensions")
+        if design not in DESIGNS:
+            raise ValueError(f"design must be one of {DESIGNS}, got {design!r}")
         self.space = space
         self.seed = int(seed)
         self.search = search
         self.uncertainty = uncertainty
-        self.n_initial = default_n_initial(space) if n_initial is None else int(n_initial)
+        self.design = design
+        coordinate = CoordinateDesign(space) if design == "coordinate" else None
+        if n_initial is not None:
+            self.n_initial = int(n_initial)
+        else:
+            self.n_initial = len(coordinate) if coordinate is not None else default_n_initial(space)
         self.priors = dict(priors) if priors else None
         self.prior_beta = float(prior_beta)
         self.n_trees = int(n_trees)
@@ -112,7 +124,7 @@ class Optimizer:
         self.design_start = design_start
 
         self._prior = GaussianPrior(space, self.priors) if self.priors else None
-        self._design = RandomDesign(space, self._prior, start=design_start)
+        self._design = coordinate or RandomDesign(space, self._prior, start=design_start)
         # Random search: the uniform design, never ending (its point 0 as the design's).
         self._random = RandomDesign(space, None, start=design_start)
         self._maximizer = LocalSearch(space)
@@ -240,6 +252,7 @@ class Optimizer:
             "xi": self.xi,
             "lie": self.lie,
             "design_start": self.design_start,
+            "design": self.design,
             "n_suggested": self._n_suggested,
             "n_observed": self.n_observed,
         }
@@ -282,5 +295,5 @@ class Optimizer:
                   priors=state["priors"], prior_beta=state["prior_beta"],
                   n_trees=state["n_trees"], xi=state["xi"], lie=state["lie"],
                   # States saved before defaults joined the design had uniform designs.
-                  design_start=state.get("design_start", "random"))
+                  design_start=state.get("design_start", "random"), design=state.get("design", "random"))
         return opt.restore(observations, state["n_suggested"])

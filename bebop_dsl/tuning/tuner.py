@@ -80,6 +80,7 @@ def _make_optimizer(space, config: TuneConfig, stage: int, priors: dict[str, Any
         uncertainty=config.uncertainty,
         n_initial=config.n_initial,
         design_start=config.design_start,
+        design=config.design,
         priors=priors,
         prior_beta=config.prior_beta,
     )

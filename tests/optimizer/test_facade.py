@@ -222,3 +222,17 @@ def test_trees_only_ablation_and_a_space_from_tree_json():
         assert set(p) == set(space.names)  # the fixed threshold is never proposed
         opt.observe(p, p["grasp[0].yaw"])
     assert opt.state_dict()["uncertainty"] == "trees"
+
+
+def test_the_coordinate_design_moves_one_parameter_at_a_time_from_the_defaults():
+    from bebop_dsl.optimizer import Integer, Optimizer, Real, SearchSpace
+
+    space = SearchSpace([Real("x", -1, 1, default=0.0), Real("y", 0, 2, default=0.5), Integer("n", 1, 5, default=2)])
+    opt = Optimizer(space, seed=0, design="coordinate")
+    points = [opt.suggest() for _ in range(opt.n_initial)]
+    assert points[0] == space.defaults() and len(points) == len({tuple(p.values()) for p in points})
+    defaults = space.defaults()
+    for p in points[1:]:
+        assert sum(p[k] != defaults[k] for k in p) == 1  # one parameter moved
+    assert {p["x"] for p in points} == {-1.0, -0.5, 0.0, 0.5, 1.0} and {p["n"] for p in points} == {1, 2, 4, 5}
+    assert opt.n_initial == len(points) == 11  # y's and n's quarter points are their defaults: listed once
