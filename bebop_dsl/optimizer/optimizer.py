@@ -257,6 +257,11 @@ class Optimizer:
             "n_observed": self.n_observed,
         }
 
+    def count_suggestions(self, n: int) -> None:
+        """Count ``n`` suggestions made but not observed yet (a resumed run's unfinished batch:
+        :meth:`suggest_batch` proposed them, their values come later through :meth:`observe`)."""
+        self._n_suggested += int(n)
+
     def replay(self, params: Mapping[str, Any], value: float) -> None:
         """Re-enter one journaled evaluation: count its suggestion and observe its value.
 

@@ -117,6 +117,9 @@ class TuneConfig:
     validation_seed: int = _setting(1337, "Seed of the first validation episode.", int, low=0)
     validation_episodes: int = _setting(20, "Held-out episodes per validation.", int, low=1)
     workers: int = _setting(1, "Simulator processes playing episodes in parallel.", int, low=1, flag="--workers")
+    parallel_evals: int = _setting(1, "Parameter sets evaluated at once (a batch of proposals, each with its "
+                                   "adaptive episodes; at least this many simulator processes).", int, low=1,
+                                   flag="--parallel-evals")
     executor: str = _setting("local", "Where episodes run: local processes, or Ray actors "
                              "(pip install \"bebop-dsl[ray]\").", str, choices=("local", "ray"), flag="--executor")
     address: str | None = _setting(None, "Ray cluster address for executor ray, e.g. auto or ray://head:10001.",

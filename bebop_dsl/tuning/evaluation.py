@@ -81,4 +81,9 @@ def evaluate_training(
 
 def score(results: Sequence[EpisodeResult]) -> float:
     """The value the optimizer maximizes: the mean training reward."""
-    return float(np.mean([r.reward for r in results]))
+    return score_rewards([r.reward for r in results])
+
+
+def score_rewards(rewards: Sequence[float]) -> float:
+    """:func:`score` of the episodes' training rewards (as a journal records them)."""
+    return float(np.mean(rewards))

@@ -12,8 +12,10 @@ the same order (episodes played past its stopping point are discarded, not count
 """
 from __future__ import annotations
 
+import itertools
 import multiprocessing
 import os
+import threading
 from typing import Any, Protocol
 
 from bebop_dsl.runtime.policy import EpisodeResult, Policy
@@ -131,9 +133,13 @@ class RayExecutor:
         actor = ray.remote(num_cpus=1)(_Players)
         self.workers = workers
         self.actors = [actor.remote(trees, use_affordances) for _ in range(workers)]
+        self._turns = itertools.count()
+        self._lock = threading.Lock()
 
     def play(self, stage: int, values: dict[str, Any], seeds: list[int]) -> list[EpisodeResult]:
-        futures = [self.actors[k % self.workers].play.remote(stage, values, seed) for k, seed in enumerate(seeds)]
+        with self._lock:  # round robin across calls too: batched evaluations call from several threads
+            picks = [next(self._turns) % self.workers for _ in seeds]
+        futures = [self.actors[k].play.remote(stage, values, seed) for k, seed in zip(picks, seeds)]
         return self._ray.get(futures)
 
     def close(self) -> None:

@@ -147,6 +147,8 @@ _EVALUATION = {"index": int, "stage": int, "params": dict, "value": _NUMBER, "st
                "elapsed": _NUMBER, "episodes": list}
 _VALIDATION = {"episodes": int, "success_rate": _NUMBER, "mean_dense_reward": _NUMBER, "seeds": list}
 _OUTCOME = {"seed": int, "steps": int, "reward": _NUMBER, "success": bool, "status": str}  # an episode, a seed
+_BATCH = {"first": int, "stage": int, "params": list}  # --parallel-evals: the sets proposed together
+_RESULT = {"first": int, "slot": int, "episodes": list}  # one set's episodes, in before its turn
 
 
 def _problem(record: dict[str, Any], before: list[dict[str, Any]]) -> str | None:
@@ -155,6 +157,16 @@ def _problem(record: dict[str, Any], before: list[dict[str, Any]]) -> str | None
         if record["kind"] != "header" or record.get("format") != "bebop-journal":
             return "the first line of a journal is its header (kind 'header', format 'bebop-journal')"
         return _missing(record, _HEADER, "")
+    if record["kind"] == "batch":
+        problem = _missing(record, _BATCH, "")
+        if problem is None and not all(isinstance(p, dict) for p in record["params"]):
+            problem = "params of a batch is not a list of objects"
+        if problem is None and record.get("best") is not None and not isinstance(record["best"], _NUMBER):
+            problem = "best is not a number"
+        return problem
+    if record["kind"] == "result":
+        return _missing(record, _RESULT, "") or next(filter(None, (
+            _missing(e, _OUTCOME, f"episodes[{i}].") for i, e in enumerate(record["episodes"]))), None)
     if record["kind"] != "evaluation":
         return f"kind {record['kind']!r} where an evaluation record was expected"
     validation = record.get("validation")
@@ -169,8 +181,9 @@ def _problem(record: dict[str, Any], before: list[dict[str, Any]]) -> str | None
     for name, value in record["params"].items():
         if not isinstance(value, (int, float, str)):
             return f"params.{name} is {value!r}, not a number or a string"
-    if record["index"] != len(before) - 1:
-        return f"evaluation index {record['index']} where {len(before) - 1} was expected (a repeated or missing line)"
+    expected = sum(1 for r in before if r["kind"] == "evaluation")
+    if record["index"] != expected:
+        return f"evaluation index {record['index']} where {expected} was expected (a repeated or missing line)"
     return None
 
 

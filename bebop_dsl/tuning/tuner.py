@@ -8,6 +8,13 @@ The loop (one iteration = one parameter set):
 Everything the loop knows is in the journal (`journal.jsonl`), so `--resume` rebuilds the
 optimizer by replaying the finished evaluations and proposes exactly what an uninterrupted
 run would have. The run folder's files are described in :mod:`.run_folder`.
+
+With ``parallel_evals`` N > 1 the optimizer proposes N parameter sets at once (constant liar)
+and they are evaluated side by side, each with its own adaptive episodes, all judged against
+the best value from before the batch. The journal first gets the batch (``kind: batch``: its
+parameters and that best value), then each set's episodes as soon as they are in (``kind:
+result``), and the evaluation records in the batch's order, so the run is the same whatever
+order the sets finish in, and a resumed run finishes the batch it was in.
 """
 from __future__ import annotations
 
@@ -17,6 +24,7 @@ import math
 import signal
 import threading
 import time
+from concurrent.futures import ThreadPoolExecutor, as_completed
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,7 +36,7 @@ from bebop_dsl.optimizer.peers import PEERS, PeerUnavailable, make_peer, require
 from bebop_dsl.runtime.policy import check_tree, summarize
 from bebop_dsl.tuning.cascade import cascade
 from bebop_dsl.tuning.config import TuneConfig, save_config
-from bebop_dsl.tuning.evaluation import EvaluationStrategy, evaluate_training, score
+from bebop_dsl.tuning.evaluation import EvaluationStrategy, evaluate_training, score_rewards
 from bebop_dsl.tuning.executor import Executor, make_executor
 from bebop_dsl.tuning.run_folder import SOLVED, CurveBuilder, RunFolder
 # Settings a resumed run may change: they decide when to stop, not what is proposed.
@@ -123,13 +131,19 @@ class Tuner:
                 require({"optuna-tpe": "optuna", "smac": "smac", "cmaes": "cmaes"}[config.search])
             except PeerUnavailable as err:
                 raise BebopError([Diagnostic(str(self.out), None, None, str(err))]) from None
+        if config.parallel_evals > 1 and (config.search in PEERS or config.cascaded):
+            what = "cascaded learning" if config.cascaded else f"--search {config.search}"
+            raise BebopError([Diagnostic(str(self.out), None, None,
+                                         f"--parallel-evals needs batches of proposals, which {what} does not make")])
         self.journal = self.folder.journal
         self._lock_file = None  # held while run() owns the folder (_lock)
         played = dict(tree, reward=config.reward) if config.reward else tree  # the reward ablation
         self.stage_trees = cascade(played) if config.cascaded else [played]
-        self.executor = executor or make_executor(self.stage_trees, config.workers, config.affordances, backend,
+        workers = max(config.workers, config.parallel_evals)  # a simulator for every set of a batch
+        self.executor = executor or make_executor(self.stage_trees, workers, config.affordances, backend,
                                                   kind=config.executor, address=config.address)
         self.stages: list[_Stage] = []
+        self._batch: dict[str, Any] | None = None  # the batch a resumed run was in: proposals, best, results
         self.state = TuneState(curve=CurveBuilder(final_stage=len(self.stage_trees) - 1))
 
     # --- stages ---------------------------------------------------------------------
@@ -226,7 +240,17 @@ class Tuner:
         save_config(self.config, self.out / "config.yaml")
         self._open_stage(0)
         for record in records[1:]:
-            self._replay(record)
+            if record["kind"] == "batch":
+                self._batch = {"first": record["first"], "params": record["params"], "best": record["best"], "results": {}}
+            elif record["kind"] == "result":
+                self._batch["results"][record["slot"]] = record["episodes"]
+            else:
+                self._replay(record)
+        if self._batch is not None and self.state.evaluations >= self._batch["first"] + len(self._batch["params"]):
+            self._batch = None  # that batch was finished
+        elif self._batch is not None:  # its unfinished sets were proposed already
+            self.stages[-1].optimizer.count_suggestions(self._batch["first"] + len(self._batch["params"])
+                                                        - self.state.evaluations)
 
     def _replay(self, record: dict[str, Any]) -> None:
         stage = self.stages[-1]
@@ -287,46 +311,96 @@ class Tuner:
         reason = self._done()
         try:
             while reason is None:
-                index = len(self.stages) - 1
-                stage = self.stages[-1]
-                clock = time.perf_counter()
-                params = stage.optimizer.suggest()
-                suggest_seconds = time.perf_counter() - clock
-                values = self._full_values(params)
-                episodes = evaluate_training(lambda seeds: self.executor.play(index, values, seeds),
-                                             self.strategy, stage.best_value, batch=self.executor.workers)
-                value = score(episodes)
-                stage.optimizer.observe(params, value)
-                clock = time.perf_counter()
-                validation = None
-                final_stage = index == len(self.stage_trees) - 1
-                if final_stage and (self.state.best_value is None or value > self.state.best_value):
-                    played = self.executor.play(index, values, self.strategy.validation_seeds())
-                    validation = dict(summarize(played), seeds=[
-                        {"seed": e.seed, "success": e.success, "reward": e.dense_reward, "steps": e.steps,
-                         "status": e.status, "fault": e.fault} for e in played])
-                validation_seconds = time.perf_counter() - clock
-                steps = sum(e.steps for e in episodes)
-                record = {
-                    "kind": "evaluation", "index": self.state.evaluations, "stage": index,
-                    "params": params, "value": value, "steps": steps,
-                    "cum_steps": self.state.steps + steps, "validation": validation,
-                    "episodes": [e.to_json() for e in episodes],
-                    "elapsed": time.monotonic() - started,
-                    "seconds": {"suggest": round(suggest_seconds, 4), "validation": round(validation_seconds, 4)},
-                }
-                with _signals_held():  # the journal and the summary must count the same evaluations
-                    self.journal.append(record)
-                    self._record_outcome(stage, record)
-                self.folder.write_curve(self.state.curve.rows)
-                if validation is not None:
-                    self._write_best()
-                self.progress(dict(record, best_value=self.state.best_value, best_validation=self.state.best_validation))
+                if self.config.parallel_evals > 1 or self._batch is not None:
+                    self._run_batch(started)
+                else:
+                    stage, index = self.stages[-1], len(self.stages) - 1
+                    clock = time.perf_counter()
+                    params = stage.optimizer.suggest()
+                    suggest_seconds = time.perf_counter() - clock
+                    values = self._full_values(params)
+                    episodes = evaluate_training(lambda seeds: self.executor.play(index, values, seeds),
+                                                 self.strategy, stage.best_value, batch=self.executor.workers)
+                    self._finish(index, params, [e.to_json() for e in episodes], started, suggest_seconds)
                 reason = self._done()
         finally:
             self.write_outputs(reason or "interrupted")
             self._lock_file.close()  # releases the run folder
         return self.summary(reason)
+
+    def _finish(self, index: int, params: dict[str, Any], episodes: list[dict], started: float,
+                suggest_seconds: float, extra: dict[str, Any] | None = None) -> None:
+        """Observe one evaluation, validate it when it is a new best, and journal it."""
+        stage = self.stages[index]
+        value = score_rewards([e["reward"] for e in episodes])
+        stage.optimizer.observe(params, value)
+        clock = time.perf_counter()
+        validation = None
+        final_stage = index == len(self.stage_trees) - 1
+        if final_stage and (self.state.best_value is None or value > self.state.best_value):
+            played = self.executor.play(index, self._full_values(params), self.strategy.validation_seeds())
+            validation = dict(summarize(played), seeds=[
+                {"seed": e.seed, "success": e.success, "reward": e.dense_reward, "steps": e.steps,
+                 "status": e.status, "fault": e.fault} for e in played])
+        validation_seconds = time.perf_counter() - clock
+        steps = sum(e["steps"] for e in episodes)
+        record = {
+            "kind": "evaluation", "index": self.state.evaluations, "stage": index,
+            "params": params, "value": value, "steps": steps,
+            "cum_steps": self.state.steps + steps, "validation": validation,
+            "episodes": episodes,
+            "elapsed": time.monotonic() - started,
+            "seconds": {"suggest": round(suggest_seconds, 4), "validation": round(validation_seconds, 4)},
+            **(extra or {}),
+        }
+        with _signals_held():  # the journal and the summary must count the same evaluations
+            self.journal.append(record)
+            self._record_outcome(stage, record)
+        self.folder.write_curve(self.state.curve.rows)
+        if validation is not None:
+            self._write_best()
+        self.progress(dict(record, best_value=self.state.best_value, best_validation=self.state.best_validation))
+
+    def _run_batch(self, started: float) -> None:
+        """Propose (or, resumed, finish) one batch: its sets evaluated side by side, journaled as
+        each is in, then observed and validated in the batch's order (see the module docstring)."""
+        index = len(self.stages) - 1
+        stage = self.stages[index]
+        suggest_seconds = 0.0
+        if self._batch is None:
+            clock = time.perf_counter()
+            proposals = stage.optimizer.suggest_batch(self.config.parallel_evals)
+            suggest_seconds = time.perf_counter() - clock
+            self._batch = {"first": self.state.evaluations, "params": proposals, "best": stage.best_value, "results": {}}
+            with _signals_held():
+                self.journal.append({"kind": "batch", "first": self._batch["first"], "stage": index,
+                                     "params": proposals, "best": stage.best_value})
+        batch = self._batch
+        first, proposals, results = batch["first"], batch["params"], batch["results"]
+        done = self.state.evaluations - first  # sets already journaled as evaluations
+
+        def evaluate(slot: int) -> tuple[int, list[dict]]:
+            values = self._full_values(proposals[slot])
+            episodes = evaluate_training(lambda seeds: self.executor.play(index, values, seeds), self.strategy, batch["best"])
+            return slot, [e.to_json() for e in episodes]
+
+        todo = [slot for slot in range(done, len(proposals)) if slot not in results]
+        pool = ThreadPoolExecutor(max_workers=max(len(todo), 1))
+        try:
+            futures = [pool.submit(evaluate, slot) for slot in todo]
+            pending = as_completed(futures)
+            for slot in range(done, len(proposals)):
+                while slot not in results:
+                    finished, episodes = next(pending).result()
+                    results[finished] = episodes
+                    if finished != slot:  # in before its turn: kept in the journal until then
+                        with _signals_held():
+                            self.journal.append({"kind": "result", "first": first, "slot": finished, "episodes": episodes})
+                self._finish(index, proposals[slot], results[slot], started, suggest_seconds if slot == 0 else 0.0,
+                             {"batch": first, "slot": slot})
+        finally:
+            pool.shutdown(wait=False, cancel_futures=True)
+        self._batch = None
 
     # --- outputs --------------------------------------------------------------------
     def summary(self, reason: str | None) -> dict[str, Any]:
