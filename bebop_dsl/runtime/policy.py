@@ -30,7 +30,8 @@ file; trees compiled before goals judged episodes are ``env``):
 - ``reward env``: the environment's dense reward; ``reward goal``: GOAL_REWARD_SCALE × (stages
   done + the current stage's progress) / stages, the progress being 1 when the stage's goals
   hold, else the mean of how nearly its goals hold and how nearly the tree's conditions hold
-  (:meth:`Evaluator.soft`). docs/method.md states both rules.
+  (:meth:`Evaluator.soft`), read with the tree's declared parameter values (the reward judges
+  the world, not the candidate's thresholds). docs/method.md states both rules.
 """
 from __future__ import annotations
 
@@ -277,6 +278,10 @@ class BoundTree:
         self.horizon = int(tree["env"]["horizon"])
         self.use_affordances = True  # False: the affordance penalty is left out of `reward`
         self.evaluator = Evaluator(self.backend.observe, self._param)
+        # The judge of goals and progress reads the world with the tree's declared parameter
+        # values, not the candidate's: a learnt threshold of 0 must not make a condition "hold".
+        declared = ParameterValues(tree["parameters"])
+        self.judge = Evaluator(self.backend.observe, lambda name: declared[name])
         self.episode = _Episode(self.horizon)
         self.guards = guards(tree["root"])
         self.success_source = tree.get("success", "env")
@@ -357,7 +362,7 @@ class BoundTree:
         return after_step
 
     def _holds(self, stage: int) -> bool:
-        return all(self.evaluator.truth(check) for check in self.stages[stage])
+        return all(self.judge.truth(check) for check in self.stages[stage])
 
     def _advance_stage(self) -> None:
         episode = self.episode
@@ -370,8 +375,8 @@ class BoundTree:
         if self._holds(stage):
             progress = 1.0
         else:
-            goals = np.mean([self.evaluator.soft(c) for c in self.stages[stage]])
-            conditions = np.mean([self.evaluator.soft(c) for c in self.conditions]) if self.conditions else goals
+            goals = np.mean([self.judge.soft(c) for c in self.stages[stage]])
+            conditions = np.mean([self.judge.soft(c) for c in self.conditions]) if self.conditions else goals
             progress = 0.5 * float(goals) + 0.5 * float(conditions)
         return GOAL_REWARD_SCALE * (stage + progress) / len(self.stages)
 
@@ -409,7 +414,7 @@ class BoundTree:
         self.settle()
         if episode.fault or self.goals_hold() or episode.remaining <= 0:
             return True
-        truths = tuple(self.evaluator.truth(c) for c in self.conditions)
+        truths = tuple(self.judge.truth(c) for c in self.conditions)
         if truths == episode.last_truths:
             return True  # a whole pass changed nothing: another would not either
         episode.last_truths = truths

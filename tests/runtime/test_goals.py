@@ -73,3 +73,19 @@ def test_trees_compiled_before_goals_judged_episodes_keep_the_papers_protocol():
         del tree[key]
     result = play(tree, **{"reach[0].adjust.x": -0.1})
     assert result.success and result.goal_success is None
+
+
+def test_the_goal_reward_reads_conditions_with_declared_values_not_the_candidates():
+    from bebop_dsl.compiler import Sources, compile_texts
+    from tests.support.toy import TOY_DOMAIN, toy_task
+
+    domain = TOY_DOMAIN.replace("    param threshold: float = 0.03\n    exclusive rel, offset",
+                                "    learn threshold: real in 0 .. 0.5 default 0.03\n    exclusive rel, offset")
+    tree = compile_texts(Sources("toy.bdl", domain, "t.goal", toy_task(OFF_CENTRE)))
+    assert any(p["name"] == "at[0].threshold" and p["learnable"] for p in tree["parameters"])
+    policy = Policy(tree)
+    policy.start_episode(0)
+    honest = policy.goal_reward()
+    policy.values.values["at[0].threshold"] = 0.5  # a candidate that would call the cube "there" already
+    assert policy.check_condition({"check": tree["root"]["children"][0]["check"]})  # the tree's own node does
+    assert policy.goal_reward() == honest < GOAL_REWARD_SCALE  # the reward does not
