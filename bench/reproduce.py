@@ -13,10 +13,11 @@ Tasks: the shipped goal files (tasks/<task>.goal on domains/robosuite.bdl: bound
 and reward from the goals) and the paper's (`paper-<task>`: tasks/paper/<task>.goal on
 domains/robosuite-paper.bdl, hand-found defaults, the environment's success test and reward).
 
-Methods: bebop (the paper's settings; design point 0 is the tree's defaults), bebop-scratch
-(bebop on a goal file that sets no default or prior: the search starts from the domain's generic
-defaults only; refused for a goal file that sets one), bebop-uniform (an all-uniform initial
-design), bebop-cascaded, trees-std (plain across-tree uncertainty), random (random search with
+Methods: bebop (the paper's settings: design point 0 is the tree's defaults, then a 10·D uniform
+design), bebop-scratch (bebop tune's own settings on a goal file that sets no default or prior:
+the search starts from the domain's generic defaults only; refused for a goal file that sets one),
+bebop-random-design (bebop-scratch with the paper's uniform design: the ablation of the
+coordinate design), bebop-uniform (an all-uniform initial design), bebop-cascaded, trees-std (plain across-tree uncertainty), random (random search with
 the same evaluation strategy), and the reward ablation uniform-env-reward / uniform-goal-reward
 (a uniform design, trained on the environment's reward or the goal reward); the search variants
 bebop-prior (a πBO prior at the tree's defaults), bebop-small (a 10-point initial design),
@@ -36,25 +37,26 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 METHODS = {
-    "bebop": [],
-    "bebop-scratch": [],
-    "bebop-cascaded": ["--cascaded"],
-    "trees-std": ["--uncertainty", "trees"],
+    "bebop": ["--design", "random"],  # the paper's settings: a 10·D uniform design after the defaults
+    "bebop-scratch": [],  # bebop tune's own settings (a coordinate design), on a goal file without priors
+    "bebop-random-design": ["--design", "random"],  # bebop-scratch with the paper's design: the ablation
+    "bebop-cascaded": ["--cascaded", "--design", "random"],
+    "trees-std": ["--uncertainty", "trees", "--design", "random"],
     "random": ["--search", "random"],
     # bebop with an all-uniform initial design (the design before the defaults joined it):
     # what the search finds without the task file's defaults.
-    "bebop-uniform": ["--design-start", "random"],
+    "bebop-uniform": ["--design-start", "random", "--design", "random"],
     # the search variants (each an ablation of bebop-scratch on the same seeds)
-    "bebop-prior": ["--prior", "defaults"],
-    "bebop-prior-small": ["--prior", "defaults", "--n-initial", "10"],
-    "bebop-small": ["--n-initial", "10"],
+    "bebop-prior": ["--prior", "defaults", "--design", "random"],
+    "bebop-prior-small": ["--prior", "defaults", "--n-initial", "10", "--design", "random"],
+    "bebop-small": ["--n-initial", "10", "--design", "random"],
     "bebop-coordinate": ["--design", "coordinate"],
     # peers through the same tuner (pip install -e ".[peers]")
     "optuna-tpe": ["--search", "optuna-tpe"],
     "smac": ["--search", "smac"],
     "cmaes": ["--search", "cmaes"],
-    "uniform-env-reward": ["--design-start", "random", "--reward", "env"],
-    "uniform-goal-reward": ["--design-start", "random", "--reward", "goal"],
+    "uniform-env-reward": ["--design-start", "random", "--design", "random", "--reward", "env"],
+    "uniform-goal-reward": ["--design-start", "random", "--design", "random", "--reward", "goal"],
 }
 BENCHMARK = ["lift", "pnp", "stack", "nut", "door", "cleanup", "peg", "wipe"]
 NEW_KINDS = ["lift_off_centre", "place_elsewhere", "stack_reversed", "lift_then_place"]

@@ -76,7 +76,8 @@ class Optimizer:
     design:
         ``"random"`` (the paper's: uniform points, or prior-shaped ones with priors) or
         ``"coordinate"`` (the defaults, then one dimension at a time across its range:
-        :class:`~.initial_design.CoordinateDesign`; ``n_initial`` then defaults to its size).
+        :class:`~.initial_design.CoordinateDesign`; ``n_initial`` then defaults to its size; with
+        ``design_start="random"`` there are no defaults to start from, and the design is uniform).
     priors:
         ``{name: mean}`` — Gaussian beliefs about the optimum (stds from the space), applied
         πBO-style: ``EI(x) * prior(x)^(prior_beta / n)``; also shapes the initial design.
@@ -111,7 +112,8 @@ class Optimizer:
         self.search = search
         self.uncertainty = uncertainty
         self.design = design
-        coordinate = CoordinateDesign(space) if design == "coordinate" else None
+        # a coordinate design is built around the defaults: without them (design_start random) the design is uniform
+        coordinate = CoordinateDesign(space) if design == "coordinate" and design_start == "defaults" else None
         if n_initial is not None:
             self.n_initial = int(n_initial)
         else:

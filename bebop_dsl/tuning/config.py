@@ -104,9 +104,9 @@ class TuneConfig:
     cascade_batch: int = _setting(50, "Evaluations per cascade batch.", int, low=1)
     n_initial: int | None = _setting(None, "Initial design size (null: 10 per dimension, the paper's).", int,
                                      nullable=True, low=1, flag="--n-initial")
-    design: str = _setting("random", "Initial design: random (the paper's: uniform, 10 per dimension) or coordinate "
-                           "(the defaults, then one parameter at a time across its range: 4 per dimension).", str,
-                           choices=("random", "coordinate"), flag="--design")
+    design: str = _setting("coordinate", "Initial design: coordinate (the defaults, then one parameter at a time "
+                           "across its range: 4 per dimension) or random (the paper's: uniform, 10 per dimension).",
+                           str, choices=("coordinate", "random"), flag="--design")
     prior: str = _setting("none", "A πBO prior for the search: none, or defaults (Gaussians around the tree's "
                           "defaults with the parameters' std; also shapes the initial design).", str,
                           choices=("none", "defaults"), flag="--prior")

@@ -224,6 +224,8 @@ class Tuner:
             if "design_start" not in header["config"]:
                 # Runs journaled before the defaults joined the initial design had uniform designs.
                 self.config = self.config.replace(design_start="random")
+            if "design" not in header["config"]:  # and before the coordinate design, the paper's
+                self.config = self.config.replace(design="random")
             if header["tree_sha256"] != digest:
                 raise BebopError([Diagnostic(str(self.journal.path), 1, 1, "this run was started with a different tree; resume it with the run folder's tree.json")])
             differs = sorted(k for k, v in header["config"].items()

@@ -183,7 +183,8 @@ def test_sigterm_stops_a_cli_run_cleanly_and_resume_continues(tmp_path):
     tree = str(FIXTURES / "toy_lift.json")
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     run = tmp_path / "stopped"
-    command = [sys.executable, "-m", "bebop_dsl", "tune", tree, "--out", str(run), "--budget-evals", "400", "--quiet"]
+    command = [sys.executable, "-m", "bebop_dsl", "tune", tree, "--out", str(run), "--budget-evals", "400", "--quiet",
+               "--design", "random"]  # a run that is not solved in its first evaluations
     proc = subprocess.Popen(command, env=env, stderr=subprocess.PIPE, text=True)
     journal = run / "journal.jsonl"
     deadline = time.monotonic() + 60
