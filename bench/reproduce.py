@@ -51,6 +51,7 @@ METHODS = {
     "bebop-prior-small": ["--prior", "defaults", "--n-initial", "10", "--design", "random"],
     "bebop-small": ["--n-initial", "10", "--design", "random"],
     "bebop-coordinate": ["--design", "coordinate"],
+    "bebop-reuse": [],  # bebop-scratch on a tree compiled with --reuse (see --reuse)
     # peers through the same tuner (pip install -e ".[peers]")
     "optuna-tpe": ["--search", "optuna-tpe"],
     "smac": ["--search", "smac"],
@@ -60,7 +61,8 @@ METHODS = {
 }
 BENCHMARK = ["lift", "pnp", "stack", "nut", "door", "cleanup", "peg", "wipe"]
 NEW_KINDS = ["lift_off_centre", "place_elsewhere", "stack_reversed", "lift_then_place"]
-TASKS = BENCHMARK + NEW_KINDS + [f"paper-{task}" for task in BENCHMARK]
+CHANGED = ["door_wide", "cleanup_moved"]  # task changes for replanning with --reuse
+TASKS = BENCHMARK + NEW_KINDS + CHANGED + [f"paper-{task}" for task in BENCHMARK]
 
 
 def sources(task: str) -> tuple[Path, Path]:
@@ -83,11 +85,13 @@ def bebop(*args: str) -> list[str]:
     return [sys.executable, "-m", "bebop_dsl", *args]
 
 
-def compile_tree(task: str, trees_dir: Path) -> Path:
-    out = trees_dir / f"{task}.json"
+def compile_tree(task: str, trees_dir: Path, reuse: str | None = None) -> Path:
+    """The task's tree; with `reuse`, carrying that tuned tree's values (bebop compile --reuse)."""
+    out = trees_dir / (f"{task}-reuse.json" if reuse else f"{task}.json")
     trees_dir.mkdir(parents=True, exist_ok=True)
     domain, goal = sources(task)
-    subprocess.run(bebop("compile", str(domain), str(goal), "-o", str(out)), check=True, cwd=ROOT)
+    extra = ["--reuse", str(reuse)] if reuse else []
+    subprocess.run(bebop("compile", str(domain), str(goal), "-o", str(out), *extra), check=True, cwd=ROOT)
     return out
 
 
@@ -134,6 +138,8 @@ def main() -> int:
                         help="stop a run once solved (the paper's figure is steps to 95 %%)")
     parser.add_argument("--jobs", type=int, default=1)
     parser.add_argument("--runs", default=str(ROOT / "runs/bench"))
+    parser.add_argument("--reuse", metavar="TUNED_JSON",
+                        help="compile the tasks with bebop compile --reuse TUNED_JSON; the runs go to method bebop-reuse")
     args = parser.parse_args()
     tasks = [t for t in args.tasks.split(",") if t]
     methods = [m for m in args.methods.split(",") if m]
@@ -149,7 +155,9 @@ def main() -> int:
             if task.startswith("paper-") or priors:
                 parser.error(f"bebop-scratch reads no task-file default or prior, but {task} has: "
                              + ("; ".join(priors) or "the paper's hand-found defaults"))
-    trees = {task: compile_tree(task, Path(args.runs) / "trees") for task in tasks}
+    if args.reuse:
+        methods = ["bebop-reuse"]
+    trees = {task: compile_tree(task, Path(args.runs) / "trees", args.reuse) for task in tasks}
     # repetition-major order: every method gets its first repetition before any gets a third
     work = [(task, method, rep) for task in tasks for rep in range(args.reps) for method in methods]
     failures = 0
