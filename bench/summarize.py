@@ -209,8 +209,8 @@ def _fmt_steps(value) -> str:
 def table_markdown(table: dict[tuple[str, str], list[dict]], earlier: bool = False) -> str:
     """The current rows, or (earlier=True) the rows that newer ones replace."""
     lines = [
-        "| task | method@code | protocol | reps | solved | steps to 95 % (mean ± std, solved runs) | mean, unsolved at their budget (lower bound) | per run | final validation success | step budget | wall time per run |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| task | method@code | protocol | success judged by | reps | solved | steps to 95 % (mean ± std, solved runs) | mean, unsolved at their budget (lower bound) | per run | final validation success | step budget | wall time per run |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     keys = sorted((k for k in table if is_earlier(*k) == earlier), key=_order)
     for task, folder in keys:
@@ -226,7 +226,8 @@ def table_markdown(table: dict[tuple[str, str], list[dict]], earlier: bool = Fal
         summary = f"{_fmt_steps(mean)} ± {_fmt_steps(std)}" if mean is not None else "not solved"
         bounded = statistics.mean(s if s is not None else r["summary"]["training_steps"] for s, r in zip(steps, runs))
         bound = f"{'≥ ' if len(solved) < len(runs) else ''}{bounded:,.0f}"
-        lines.append(f"| {task} | {label(task, folder)} | {protocol(runs)} | {len(runs)} | {len(solved)}/{len(runs)} | {summary} | {bound} | {per_run} | {final} | {budgets} | {wall / 60:.1f} min |")
+        judges = {JUDGES[r["success"]] for r in runs}
+        lines.append(f"| {task} | {label(task, folder)} | {protocol(runs)} | {', '.join(sorted(judges))} | {len(runs)} | {len(solved)}/{len(runs)} | {summary} | {bound} | {per_run} | {final} | {budgets} | {wall / 60:.1f} min |")
     return "\n".join(lines)
 
 
@@ -271,6 +272,9 @@ def plot_curves(table: dict[tuple[str, str], list[dict]], path: Path) -> None:
     fig.savefig(path)
     plt.close(fig)
 
+
+# What judged a row's episodes: the tree's `success` (tree.json; trees from before it: the env's test)
+JUDGES = {"goal": "the goals", "env": "the env's own test"}
 
 GOAL_LEGEND = (
     "Success = the goal file's own goals, judged after the scene settles (`success goal`), on the 20 "
@@ -320,7 +324,9 @@ def write_section(args) -> None:
     name = args.section
     plot = Path(args.plot or ROOT / f"bench/learning_curves-{name}.png")
     begin, end = f"<!-- reproduce:{name}:begin -->", f"<!-- reproduce:{name}:end -->"
-    legend = GOAL_LEGEND if all(r["success"] == "goal" for runs in table.values() for r in runs) else LEGEND
+    judges = {r["success"] for runs in table.values() for r in runs}
+    legend = {frozenset({"goal"}): GOAL_LEGEND, frozenset({"env"}): LEGEND}.get(
+        frozenset(judges), GOAL_LEGEND + " Rows judged by the env's own test follow the goal file's `success env`.")
     section = f"{begin}\n{table_markdown(table)}\n\n{legend}\n\n![learning curves]({plot.name})\n{end}"
     results = Path(args.results)
     text = results.read_text()
