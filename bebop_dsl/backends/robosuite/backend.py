@@ -80,7 +80,7 @@ class RobosuiteBackend:
         self.bindings = parse_objects(objects, self.settings)
         self.adapter = self.settings.adapter(self.settings)
         self.constants = PrimitiveConstants()
-        self.gripper = self.adapter.defaults.gripper
+        self.gripper = self.settings.gripper
         self.env = make_env(self.adapter, offscreen=render)
         self.env.reset()
         self.entities = Entities(self.env, self.adapter)

@@ -12,10 +12,12 @@ import numpy as np
 
 from bebop_dsl.backends.protocol import BackendConfigError
 from bebop_dsl.backends.robosuite.adapters import EnvAdapter, known_adapters
+from bebop_dsl.backends.robosuite.constants import GRIPPERS, ROBOTS, GripperSettings, HandSettings
+from bebop_dsl.errors import did_you_mean
 
 ENV_KEYS = (
     "name", "horizon", "control_freq", "origin", "bounds", "grasp_bounds", "push_bounds",
-    "lift_height", "carry_height", "controller", "reward_scale", "table_offset",
+    "lift_height", "carry_height", "controller", "reward_scale", "table_offset", "robot", "gripper",
 )
 CONTROLLERS = ("OSC_POSITION_YAW", "OSC_POSITION")
 
@@ -41,6 +43,9 @@ class BackendSettings:
     reward_scale: float
     table_offset: np.ndarray | None
     adapter: type[EnvAdapter]
+    robot: str = "Panda"
+    gripper: GripperSettings = GRIPPERS["PandaGripper"]  # the fingers' model, speed and step counts
+    hand: HandSettings = HandSettings()  # how the robot's hand points and turns
 
 
 def _vec3(value, key):
@@ -115,6 +120,7 @@ def parse_env(env: dict) -> BackendSettings:
     if "table_offset" in env and d.table_offset is None:
         raise BackendConfigError(
             f"{name} on robosuite 1.5.2 takes no table_offset (its table is fixed)", "env.table_offset")
+    robot, gripper, hand = parse_robot(env, adapter)
     bounds = _box(env.get("bounds", d.bounds), "env.bounds")
     lift_height = _number(env.get("lift_height", d.lift_height), "env.lift_height")
     carry_height = _number(env.get("carry_height", lift_height), "env.carry_height")
@@ -136,7 +142,39 @@ def parse_env(env: dict) -> BackendSettings:
         table_offset=(_vec3(env["table_offset"], "env.table_offset") if "table_offset" in env
                       else (None if d.table_offset is None else np.asarray(d.table_offset, float))),
         adapter=adapter,
+        robot=robot,
+        gripper=gripper,
+        hand=hand,
     )
+
+
+def parse_robot(env: dict, adapter: type[EnvAdapter]) -> tuple[str, GripperSettings, HandSettings]:
+    """The robot, its gripper's settings and its hand's, from the env block's `robot` and `gripper`.
+
+    `robot` defaults to Panda, `gripper` to the robot's default. An environment whose adapter
+    builds its own gripper (Wipe's fingerless WipingGripper) takes no `gripper` and only the Panda.
+    """
+    robot = env.get("robot", "Panda")
+    if not isinstance(robot, str) or robot not in ROBOTS:
+        raise BackendConfigError(
+            f"unknown robot {robot!r}{did_you_mean(robot, ROBOTS)} (robots: {', '.join(ROBOTS)})", "env.robot")
+    settings = ROBOTS[robot]
+    own = adapter.defaults.gripper
+    if own.robosuite_name is None:  # the environment builds its own gripper
+        if "gripper" in env:
+            raise BackendConfigError(f"{adapter.name} builds its own gripper; it takes no `gripper` setting",
+                                     "env.gripper")
+        if robot != "Panda":
+            raise BackendConfigError(f"{adapter.name} runs on the Panda only (its gripper's steps are the Panda's)",
+                                     "env.robot")
+        return robot, own, settings.hand
+    name = env.get("gripper", settings.default_gripper)
+    if not isinstance(name, str) or name not in settings.grippers:
+        raise BackendConfigError(
+            f"unknown gripper {name!r} for {robot}{did_you_mean(name, settings.grippers)} "
+            f"(grippers: {', '.join(settings.grippers)})", "env.gripper")
+    gripper = own if name == "PandaGripper" else GRIPPERS[name]
+    return robot, gripper, settings.hand
 
 
 def parse_objects(objects: dict, settings: BackendSettings) -> dict[str, str]:

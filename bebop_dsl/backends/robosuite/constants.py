@@ -6,6 +6,7 @@ the closing steps this way). No robosuite import here: adapters name their gripp
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 
@@ -49,6 +50,9 @@ class GripperSettings:
         Closing steps after which a grasp ends, held or not.
     open_steps : int
         Steps an open takes.
+    closed_sign : int
+        The sign of the model's last finger command (``current_action[-1]``) when closing:
+        +1 for the Panda gripper, -1 where robosuite integrates the last finger the other way.
     """
 
     robosuite_name: str | None
@@ -58,6 +62,7 @@ class GripperSettings:
     squeeze_steps: int
     max_close_steps: int
     open_steps: int
+    closed_sign: int = 1
 
 
 # Measured at 10 Hz on robosuite 1.5.2 (bench/grasp_steps.py): the pads touch the Lift cube on the 3rd closing step.
@@ -65,3 +70,83 @@ MAPLE_PANDA_GRIPPER = GripperSettings(
     robosuite_name="MaplePandaGripper", speed=0.5, settle_steps=0, close_steps=4, squeeze_steps=2,
     max_close_steps=8, open_steps=4,
 )
+
+
+@dataclass(frozen=True)
+class HandSettings:
+    """How a robot's hand points and turns (bench/gripper_settings.py measures them).
+
+    Attributes
+    ----------
+    home_heading : float
+        The gripper heading 0 as a world angle (rad): with R = Rz(home_heading + yaw) · down the
+        hand points straight down with heading yaw.
+    down : tuple
+        3×3 signed permutation: the grip site's axes in the world for heading 0 (before the
+        Rz turn). Every robot robosuite 1.5.2 loads has the Panda's, diag(-1, 1, -1).
+    max_turn_per_step : float
+        The most a heading goal moves toward the one asked for in one step (rad; MAPLE's
+        OSC_POSITION_YAW output_max).
+    """
+
+    home_heading: float = -math.pi / 2
+    down: tuple = ((-1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, -1.0))
+    max_turn_per_step: float = 0.5
+
+
+@dataclass(frozen=True)
+class RobotSettings:
+    """A single-arm robot the backend can build: its default gripper and its hand.
+
+    Attributes
+    ----------
+    default_gripper : str
+        robosuite's name of the gripper the robot is built with unless the env block names one.
+    grippers : tuple of str
+        The grippers it may be given (measured on it by bench/gripper_settings.py).
+    hand : HandSettings
+        The measured heading of its hand.
+    """
+
+    default_gripper: str
+    grippers: tuple[str, ...]
+    hand: HandSettings = HandSettings()
+
+
+def _bebop_gripper(name, close_steps, open_steps, closed_sign):
+    """A robosuite gripper driven at MAPLE's speed (world.register_gripper_variant) with its measured steps."""
+    return GripperSettings(
+        robosuite_name=f"Bebop{name}", speed=0.5, settle_steps=0, close_steps=close_steps, squeeze_steps=2,
+        max_close_steps=2 * close_steps, open_steps=open_steps, closed_sign=closed_sign)
+
+
+# bench/gripper_settings.py on robosuite 1.5.2 at 10 Hz, fingers at MAPLE's 0.5 per step: the
+# Panda's counts (measured on the Lift cube, bench/grasp_steps.py) scaled by how many steps each
+# gripper takes to close (open) on nothing compared with the Panda's 6 (6), rounded up.
+GRIPPERS: dict[str, GripperSettings] = {
+    "PandaGripper": MAPLE_PANDA_GRIPPER,
+    "RethinkGripper": _bebop_gripper("RethinkGripper", close_steps=3, open_steps=4, closed_sign=-1),
+    "Robotiq85Gripper": _bebop_gripper("Robotiq85Gripper", close_steps=5, open_steps=3, closed_sign=1),
+    "Robotiq140Gripper": _bebop_gripper("Robotiq140Gripper", close_steps=4, open_steps=3, closed_sign=-1),
+    "JacoThreeFingerGripper": _bebop_gripper("JacoThreeFingerGripper", close_steps=12, open_steps=10, closed_sign=-1),
+}
+
+_PARALLEL = ("PandaGripper", "RethinkGripper", "Robotiq85Gripper", "Robotiq140Gripper")
+
+# Every single-arm robot of robosuite 1.5.2 that loads without extra packages (bench/gripper_settings.py).
+# XArm7 loads, but its gripper's pad geoms (robosuite's grasp test) are not in its model.
+ROBOTS: dict[str, RobotSettings] = {
+    "Panda": RobotSettings("PandaGripper", _PARALLEL),
+    "Sawyer": RobotSettings("RethinkGripper", _PARALLEL),
+    "IIWA": RobotSettings("Robotiq140Gripper", _PARALLEL),
+    "UR5e": RobotSettings("Robotiq85Gripper", _PARALLEL),
+    "Kinova3": RobotSettings("Robotiq85Gripper", _PARALLEL),
+    "Jaco": RobotSettings("JacoThreeFingerGripper", ("JacoThreeFingerGripper",) + _PARALLEL),
+}
+
+# Each single-arm robot robosuite 1.5.2 ships and the gripper it is built with unless told
+# otherwise (robosuite/models/robots/manipulators/*_robot.py, default_gripper).
+ROBOT_DEFAULT_GRIPPERS = {
+    "Panda": "PandaGripper", "Sawyer": "RethinkGripper", "IIWA": "Robotiq140Gripper", "UR5e": "Robotiq85Gripper",
+    "Jaco": "JacoThreeFingerGripper", "Kinova3": "Robotiq85Gripper", "XArm7": "XArm7Gripper",
+}

@@ -18,12 +18,14 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from bebop_dsl.backends.robosuite.config import BackendSettings
+from bebop_dsl.backends.robosuite.constants import HandSettings
 
-HOME_HEADING = -np.pi / 2  # measured: at home the 1.5 Panda grip site's x axis points along world +y
-_GRIPPER_DOWN = np.diag([-1.0, 1.0, -1.0])  # Ry(pi): z axis pointing down
+_PANDA_HAND = HandSettings()
+HOME_HEADING = _PANDA_HAND.home_heading  # measured: at home the 1.5 Panda grip site's x axis points along world +y
+_GRIPPER_DOWN = np.diag([-1.0, 1.0, -1.0])  # Ry(pi): z axis pointing down (the Panda's HandSettings.down)
 
 YAW_TOLERANCE = 0.20  # rad: MAPLE's orientation-reached test
-MAX_TURN_PER_STEP = 0.5  # rad: MAPLE's OSC_POSITION_YAW output_max for yaw
+MAX_TURN_PER_STEP = _PANDA_HAND.max_turn_per_step  # rad: MAPLE's OSC_POSITION_YAW output_max for yaw
 
 
 def wrap_angle(angle: float) -> float:
@@ -50,17 +52,30 @@ def yaw_error(goal: float, current: float) -> float:
     return wrap_half_turn(goal - current)
 
 
-def gripper_down_matrix(yaw: float) -> np.ndarray:
-    """World orientation of a downward gripper with heading `yaw` (relative to home)."""
-    c, s = np.cos(HOME_HEADING + yaw), np.sin(HOME_HEADING + yaw)
+def _down(hand: HandSettings) -> np.ndarray:
+    return _GRIPPER_DOWN if hand.down == _PANDA_HAND.down else np.asarray(hand.down, float)
+
+
+def gripper_down_matrix(yaw: float, hand: HandSettings = _PANDA_HAND) -> np.ndarray:
+    """World orientation of a downward gripper with heading `yaw` (relative to the hand's home)."""
+    c, s = np.cos(hand.home_heading + yaw), np.sin(hand.home_heading + yaw)
     rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return rz @ _GRIPPER_DOWN
+    return rz @ _down(hand)
 
 
-def gripper_yaw_of_matrix(mat: np.ndarray) -> float:
-    """Inverse of `gripper_down_matrix` for the heading (roll/pitch ignored), wrapped to [-pi, pi)."""
-    heading = np.arctan2(-mat[1, 0], -mat[0, 0])
-    return wrap_angle(heading - HOME_HEADING)
+def gripper_yaw_of_matrix(mat: np.ndarray, hand: HandSettings = _PANDA_HAND) -> float:
+    """Inverse of `gripper_down_matrix` for the heading (roll/pitch ignored), wrapped to [-pi, pi).
+
+    With R = Rz(h) · D and D a signed permutation whose first row is s at column k,
+    cos h = s·R[0, k] and sin h = s·R[1, k] (the Panda: k = 0, s = -1).
+    """
+    row = np.asarray(hand.down[0], float)
+    k = int(np.argmax(np.abs(row)))
+    if row[k] < 0:
+        heading = np.arctan2(-mat[1, k], -mat[0, k])
+    else:
+        heading = np.arctan2(mat[1, k], mat[0, k])
+    return wrap_angle(heading - hand.home_heading)
 
 
 def binarise_gripper(command) -> float:
@@ -91,6 +106,8 @@ class ArmCommander:
         self.gripper_dof = int(robot.gripper["right"].dof) if robot.gripper.get("right") is not None else 0
         self.action_dim = int(env.action_dim)
         self.uses_yaw = settings.controller == "OSC_POSITION_YAW"
+        self.hand = settings.hand
+        self._closed_sign = settings.gripper.closed_sign
         self._site = robot.eef_site_id["right"]
 
     def eef_pos(self) -> np.ndarray:
@@ -99,7 +116,7 @@ class ArmCommander:
 
     def eef_yaw(self) -> float:
         """The gripper heading relative to its home heading."""
-        return gripper_yaw_of_matrix(np.asarray(self.env.sim.data.site_xmat[self._site]).reshape(3, 3))
+        return gripper_yaw_of_matrix(np.asarray(self.env.sim.data.site_xmat[self._site]).reshape(3, 3), self.hand)
 
     def action(self, goal_pos, yaw: float, gripper: float) -> np.ndarray:
         """The action that sends the gripper to `goal_pos` with heading `yaw`, gripper command ±1/0.
@@ -114,17 +131,20 @@ class ArmCommander:
         if self.uses_yaw:
             # Capped per step as MAPLE's delta controller is: a whole turn at once drags the hand sideways.
             current = self.eef_yaw()
-            heading = current + float(np.clip(wrap_angle(float(yaw) - current), -MAX_TURN_PER_STEP, MAX_TURN_PER_STEP))
-        rotvec = Rotation.from_matrix(gripper_down_matrix(heading)).as_rotvec()
+            cap = self.hand.max_turn_per_step
+            heading = current + float(np.clip(wrap_angle(float(yaw) - current), -cap, cap))
+        rotvec = Rotation.from_matrix(gripper_down_matrix(heading, self.hand)).as_rotvec()
         grip = np.full(self.gripper_dof, float(gripper))
         action = np.concatenate([pos, rotvec, grip])
         assert action.shape == (self.action_dim,), (action.shape, self.action_dim)
         return action
 
     def gripper_command_state(self) -> float:
-        """The Panda gripper's integrated command in [-1 open, +1 closed] (0 if it has no fingers)."""
+        """The gripper's integrated command in [-1 open, +1 closed] (0 if it has no fingers)."""
         g = self.env.robots[0].gripper.get("right")
         if g is None or self.gripper_dof == 0:
             return 0.0
         # The gripper integrates sign(command) by its speed per control step, within [-1, 1].
-        return float(np.asarray(g.current_action, float)[-1])
+        # Some models integrate their last finger the other way (GripperSettings.closed_sign).
+        state = float(np.asarray(g.current_action, float)[-1])
+        return state if self._closed_sign == 1 else -state

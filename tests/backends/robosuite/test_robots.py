@@ -1,0 +1,73 @@
+"""The arm and its gripper come from the env block: `robot` and `gripper` (docs/backend.md)."""
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from bebop_dsl.backends.protocol import BackendConfigError
+from bebop_dsl.backends.robosuite.config import parse_env
+from bebop_dsl.backends.robosuite.constants import GRIPPERS, MAPLE_PANDA_GRIPPER, ROBOTS, HandSettings
+from bebop_dsl.cli import cli
+
+pytestmark = pytest.mark.usefixtures("in_repo_root")
+
+CUBE = {"cube": {"binding": "cube", "tags": ["graspable"]}}
+
+
+def test_the_panda_is_the_default_with_the_settings_of_the_benchmarks():
+    settings = parse_env({"name": "Lift"})
+    assert settings.robot == "Panda"
+    assert settings.gripper is MAPLE_PANDA_GRIPPER
+    assert settings.hand == HandSettings()
+    assert (MAPLE_PANDA_GRIPPER.close_steps, MAPLE_PANDA_GRIPPER.open_steps, MAPLE_PANDA_GRIPPER.squeeze_steps,
+            MAPLE_PANDA_GRIPPER.max_close_steps, MAPLE_PANDA_GRIPPER.speed) == (4, 4, 2, 8, 0.5)
+    assert parse_env({"name": "Lift", "robot": "Panda", "gripper": "PandaGripper"}).gripper is MAPLE_PANDA_GRIPPER
+
+
+def test_each_robot_gets_its_default_gripper_and_another_on_request():
+    assert parse_env({"name": "Lift", "robot": "UR5e"}).gripper is GRIPPERS["Robotiq85Gripper"]
+    assert parse_env({"name": "Lift", "robot": "IIWA"}).gripper.closed_sign == -1
+    assert parse_env({"name": "Lift", "robot": "UR5e", "gripper": "RethinkGripper"}).gripper.close_steps == 3
+    assert set(ROBOTS) >= {"Panda", "Sawyer", "IIWA", "UR5e", "Kinova3"}
+
+
+def test_unknown_robot_and_gripper_say_what_there_is():
+    with pytest.raises(BackendConfigError) as err:
+        parse_env({"name": "Lift", "robot": "Pnada"})
+    assert err.value.key == "env.robot"
+    assert "did you mean 'Panda'?" in str(err.value) and "Kinova3" in str(err.value)
+    with pytest.raises(BackendConfigError) as err:
+        parse_env({"name": "Lift", "robot": "UR5e", "gripper": "Robotiq58Gripper"})
+    assert err.value.key == "env.gripper" and "did you mean 'Robotiq85Gripper'?" in str(err.value)
+    with pytest.raises(BackendConfigError, match="Wipe runs on the Panda only"):
+        parse_env({"name": "Wipe", "robot": "UR5e"})
+
+
+def test_a_misspelt_robot_is_a_positioned_compile_error(tmp_path):
+    goal = tmp_path / "lift_typo.goal"
+    goal.write_text('task t\ndomain robosuite\nenv Lift { horizon: 150, origin: (0, 0, 0.8),\n'
+                    '  robot: "Sawer" }\nobject cube = cube graspable\ngoal at(cube, none, (0, 0, 0.1))\n')
+    result = CliRunner().invoke(cli, ["compile", "domains/robosuite.bdl", str(goal)])
+    assert result.exit_code == 2
+    assert f"{goal}:4:3: error: unknown robot 'Sawer' (did you mean 'Sawyer'?)" in result.output
+    assert "Traceback" not in result.output
+
+
+@pytest.mark.sim
+@pytest.mark.parametrize("robot", ["UR5e", "IIWA"])
+def test_another_arm_grasps_and_lifts_the_cube(robot):
+    from bebop_dsl.backends.robosuite.backend import RobosuiteBackend
+
+    backend = RobosuiteBackend({"name": "Lift", "robot": robot}, CUBE)
+    try:
+        assert type(backend.env.robots[0].robot_model).__name__ == robot
+        backend.reset(1337)
+        assert abs(backend.commander.eef_yaw()) < 0.2  # heading 0 is the hand's home heading
+        grasp = backend.run_primitive("grasp", {"object": "cube", "offset": np.zeros(3), "yaw": 0.0}, 20)
+        assert grasp.fault is None and grasp.completed and backend.observe("holding", "cube")
+        assert backend.commander.gripper_command_state() > 0  # closing, whichever way the model integrates it
+        backend.run_primitive("reach", {"frame": "none", "offset": np.array([0.0, 0.0, 0.1])}, 15)
+        assert backend.success()
+        opened = backend.run_primitive("open", {}, 4)
+        assert opened.steps == backend.gripper.open_steps
+    finally:
+        backend.close()
