@@ -137,7 +137,10 @@ def format_task(t: m.Task) -> str:
         out.append("}")
     out.append("")
     for o in t.objects:
-        out.append(f"object {o.name} = {o.binding}" + "".join(" " + tag for tag in o.tags))
+        line = f"object {o.name} = {o.binding}" + "".join(" " + tag for tag in o.tags)
+        if o.properties:
+            line += " with " + ", ".join(f"{s.name} = {expr(s.value)}" for s in o.properties)
+        out.append(line)
     out.append("")
     for i, g in enumerate(t.goals):
         then = "then " if i and g.stage != t.goals[i - 1].stage else ""

@@ -305,12 +305,15 @@ class EnvDecl:
 
 @dataclass(frozen=True)
 class ObjectDecl:
-    """``object NAME = BINDING tag*``: a task object bound to a backend entity."""
+    """``object NAME = BINDING tag* [with key = value, ...]``: a task object bound to a backend
+    entity; the settings are properties of the entity the backend cannot find out itself
+    (its symmetry, its grasp point)."""
 
     name: str
     binding: str
     tags: tuple[str, ...]
     pos: Pos = _pos()
+    properties: tuple = ()  # of Setting
 
 
 @dataclass(frozen=True)
@@ -493,5 +496,11 @@ def env_settings(task: Task) -> dict:
 
 
 def object_bindings(task: Task) -> dict:
-    """The task's objects as tree.json's ``objects``: name -> binding and tags."""
-    return {o.name: {"binding": o.binding, "tags": list(o.tags)} for o in task.objects}
+    """The task's objects as tree.json's ``objects``: name -> binding, tags and (when declared)
+    the entity's properties."""
+    objects = {}
+    for o in task.objects:
+        objects[o.name] = {"binding": o.binding, "tags": list(o.tags)}
+        if o.properties:
+            objects[o.name]["properties"] = {s.name: plain(literal_value(s.value)) for s in o.properties}
+    return objects

@@ -352,7 +352,9 @@ class _Builder(Transformer):
         return m.EnvDecl(str(c[0]), tuple(x for x in c[1:] if x is not None), _pos_of(c[0]))
 
     def r_object(self, c, pos):
-        return m.ObjectDecl(str(c[0]), str(c[1]), tuple(str(t) for t in c[2:]), _pos_of(c[0]))
+        tags = tuple(str(t) for t in c[2:] if not isinstance(t, m.Setting))
+        properties = tuple(t for t in c[2:] if isinstance(t, m.Setting))
+        return m.ObjectDecl(str(c[0]), str(c[1]), tags, _pos_of(c[0]), properties)
 
     def r_setting(self, c, pos):
         return m.Setting(str(c[0]), c[1], _pos_of(c[0]))

@@ -17,7 +17,7 @@ import numpy as np
 
 from bebop_dsl.backends.protocol import PrimitiveResult
 from bebop_dsl.backends.robosuite.adapters import known_adapters
-from bebop_dsl.backends.robosuite.config import BackendSettings, parse_env, parse_objects
+from bebop_dsl.backends.robosuite.config import BackendSettings, entity_properties, parse_env, parse_objects
 from bebop_dsl.backends.robosuite.constants import PrimitiveConstants
 from bebop_dsl.backends.robosuite.controller import YAW_TOLERANCE, ArmCommander, nearest_heading
 from bebop_dsl.backends.robosuite.primitives import PRIMITIVES
@@ -79,6 +79,11 @@ class RobosuiteBackend:
         self.settings: BackendSettings = parse_env(env)
         self.bindings = parse_objects(objects, self.settings)
         self.adapter = self.settings.adapter(self.settings)
+        declared = {entity: entity_properties(objects[obj], self.adapter.entities[entity], f"objects.{obj}")
+                    for obj, entity in self.bindings.items()}
+        if any(declared[e] is not self.adapter.entities[e] for e in declared):
+            # what a goal file declares of an entity (its symmetry, its grasp point) overrides the adapter's
+            self.adapter.entities = {**self.adapter.entities, **declared}
         self.constants = PrimitiveConstants()
         self.gripper = self.settings.gripper
         self.env = make_env(self.adapter, offscreen=render)

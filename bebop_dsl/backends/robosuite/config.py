@@ -6,12 +6,13 @@ Where the default numbers come from: docs/backend-notes.md.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from bebop_dsl.backends.protocol import BackendConfigError
-from bebop_dsl.backends.robosuite.adapters import EnvAdapter, known_adapters
+from bebop_dsl.backends.robosuite.adapters import EnvAdapter, Entity, known_adapters
+from bebop_dsl.backends.robosuite.adapters.generic import ROBOSUITE_ENVS, generic_adapter
 from bebop_dsl.backends.robosuite.constants import GRIPPERS, ROBOTS, GripperSettings, HandSettings
 from bebop_dsl.errors import did_you_mean
 
@@ -107,11 +108,7 @@ def parse_env(env: dict) -> BackendSettings:
             raise BackendConfigError(
                 f"unknown robosuite env setting {key!r} (known: {', '.join(ENV_KEYS)})", f"env.{key}")
     name = env.get("name")
-    adapters = known_adapters()
-    if name not in adapters:
-        raise BackendConfigError(
-            f"unknown robosuite environment {name!r} (known: {', '.join(adapters)})", "env.name")
-    adapter = adapters[name]
+    adapter = find_adapter(name, env.get("robot", "Panda"))
     d = adapter.defaults
     controller = env.get("controller", d.controller)
     if controller not in CONTROLLERS:
@@ -146,6 +143,35 @@ def parse_env(env: dict) -> BackendSettings:
         gripper=gripper,
         hand=hand,
     )
+
+
+def generic_env_names() -> tuple[str, ...]:
+    """robosuite environments this backend runs through the generic adapter (no adapter of their own)."""
+    adapters = known_adapters()
+    return tuple(n for n in ROBOSUITE_ENVS if n not in adapters)
+
+
+def find_adapter(name, robot="Panda") -> type[EnvAdapter]:
+    """The adapter of an environment: its own, else the generic one (which loads the scene once).
+
+    Raises
+    ------
+    BackendConfigError
+        With key ``"env.name"`` for a name neither has, ``"env.robot"`` for an unknown robot.
+    """
+    adapters = known_adapters()
+    if name in adapters:
+        return adapters[name]
+    generic = generic_env_names()
+    if name not in generic:
+        known = list(adapters) + list(generic)
+        raise BackendConfigError(
+            f"unknown robosuite environment {name!r}{did_you_mean(name, known)} (known: {', '.join(adapters)}; "
+            f"through the generic adapter: {', '.join(generic)})", "env.name")
+    if not isinstance(robot, str) or robot not in ROBOTS:
+        raise BackendConfigError(
+            f"unknown robot {robot!r}{did_you_mean(robot, ROBOTS)} (robots: {', '.join(ROBOTS)})", "env.robot")
+    return generic_adapter(name, robot)
 
 
 def parse_robot(env: dict, adapter: type[EnvAdapter]) -> tuple[str, GripperSettings, HandSettings]:
@@ -208,10 +234,45 @@ def parse_objects(objects: dict, settings: BackendSettings) -> dict[str, str]:
         binding = spec.get("binding") if isinstance(spec, dict) else None
         if binding not in known:
             raise BackendConfigError(
-                f"{settings.name} has no entity {binding!r} for object {task_name!r} "
+                f"{settings.name} has no entity {binding!r} for object {task_name!r}{did_you_mean(binding, known)} "
                 f"(entities: {', '.join(known)})", key)
         bindings[task_name] = binding
+        entity_properties(spec, settings.adapter.entities[binding], key)
     return bindings
+
+
+# What a goal file may declare of an entity (`object o = e with symmetry = 0`), and how it is checked.
+ENTITY_PROPERTIES = ("symmetry", "grasp_point", "fixture")
+
+
+def entity_properties(spec: dict, entity: Entity, key: str) -> Entity:
+    """The entity with the properties an object declares (`properties` in tree.json) applied.
+
+    Raises
+    ------
+    BackendConfigError
+        With key ``"objects.<name>.properties.<property>"`` for an unknown property or a value of the wrong kind.
+    """
+    props = spec.get("properties", {}) if isinstance(spec, dict) else {}
+    if not isinstance(props, dict):
+        raise BackendConfigError("object properties must be a mapping", key)
+    changes = {}
+    for prop, value in props.items():
+        if prop not in ENTITY_PROPERTIES:
+            raise BackendConfigError(f"unknown entity property {prop!r}{did_you_mean(prop, ENTITY_PROPERTIES)} "
+                                     f"(properties: {', '.join(ENTITY_PROPERTIES)})", f"{key}.properties.{prop}")
+        if prop == "symmetry":
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0 or int(value) != value:
+                raise BackendConfigError("symmetry must be a whole number >= 0 (4: a quarter turn, 2: a half turn, "
+                                         f"1: none, 0: round), got {value!r}", f"{key}.properties.{prop}")
+            changes[prop] = int(value)
+        elif prop == "grasp_point":
+            changes[prop] = tuple(float(v) for v in _vec3(value, f"{key}.properties.{prop}"))
+        elif not isinstance(value, bool):
+            raise BackendConfigError(f"fixture must be true or false, got {value!r}", f"{key}.properties.{prop}")
+        else:
+            changes[prop] = value
+    return replace(entity, **changes) if changes else entity
 
 
 def check_config(env: dict, objects: dict) -> None:

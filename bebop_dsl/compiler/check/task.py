@@ -54,6 +54,16 @@ def check_task(task: m.Task, source: str, domain: m.Domain, check_env: EnvCheck 
             if tag not in known_tags:
                 c.report(obj.pos, f"unknown tag `{tag}` on `{obj.name}` (the domain uses: "
                                   f"{', '.join(sorted(known_tags)) or 'no tags'})")
+        seen_props: dict[str, m.Setting] = {}
+        for prop in obj.properties:
+            if prop.name in seen_props:
+                c.report(prop.pos, f"property `{prop.name}` of `{obj.name}` is given twice "
+                                   f"(first on line {seen_props[prop.name].pos.line})")
+            seen_props.setdefault(prop.name, prop)
+            value = m.literal_value(prop.value)
+            if value is None or isinstance(value, str):
+                c.report(_pos_of(prop.value), f"property `{prop.name}` of `{obj.name}` must be a number, bool or "
+                                              "vec3 literal")
         scope[obj.name] = "object"
     if not task.goals:
         c.report(task.pos, "the task needs at least one `goal`")
@@ -122,7 +132,7 @@ def check_task(task: m.Task, source: str, domain: m.Domain, check_env: EnvCheck 
 EnvCheck = Callable[[str, dict, dict], Iterable[tuple[Optional[str], str]]]
 """``check_env(backend, env, objects)`` returns the problems a backend finds with a task's env
 settings and object bindings, as (key, message) pairs: key ``"env.<setting>"``,
-``"objects.<name>"``, ``"backend"`` or None. The compiler knows no backend; the caller (the
+``"objects.<name>"`` (``"objects.<name>.properties.<property>"`` for a declared property), ``"backend"`` or None. The compiler knows no backend; the caller (the
 command line, :func:`bebop_dsl.compile_files`) passes the registry's check."""
 
 
@@ -139,7 +149,10 @@ def check_backend_config(c: Checker, task: m.Task, domain: m.Domain, check_env: 
         if section == "env":
             pos = next((e.pos for e in task.env.entries if e.key == name), task.env.pos)
         elif section == "objects":
-            pos = next((o.pos for o in task.objects if o.name == name), task.pos)
+            name, _, prop = name.partition(".")  # "objects.<name>.properties.<property>": the declared property
+            prop = prop.removeprefix("properties.")
+            obj = next((o for o in task.objects if o.name == name), None)
+            pos = task.pos if obj is None else next((s.pos for s in obj.properties if s.name == prop), obj.pos)
         c.report(pos, message)
 
 

@@ -35,8 +35,8 @@ def test_check_config_accepts_an_adapter_defined_here():
 def test_unknown_environment_lists_the_new_adapter_after_the_built_in_ones():
     with pytest.raises(BackendConfigError) as err:
         check_config({"name": "LiftNear"}, CUBE)
-    assert str(err.value).endswith("(known: Lift, Door, PickPlaceCan, Wipe, Stack, NutAssemblyRound, Cleanup, "
-                                   "PegInHole, LiftFar)")
+    assert ("(known: Lift, Door, PickPlaceCan, Wipe, Stack, NutAssemblyRound, Cleanup, PegInHole, LiftFar; "
+            "through the generic adapter: NutAssembly, NutAssemblySquare, PickPlace, PickPlaceMilk, ") in str(err.value)
 
 
 @pytest.mark.sim

@@ -1,0 +1,301 @@
+"""Any robosuite 1.5 single-arm manipulation environment by its registered name.
+
+An environment without its own adapter (adapters/*.py) is loaded once, and what its model
+holds becomes its entities (docs/backend.md, "Scenes without an adapter"):
+
+- every object of the scene with a free joint that a reset puts on the table (single-object
+  variants park the others 10 m away): ``milk``, ``square_nut`` (robosuite's object name in
+  snake case), graspable, its rotational symmetry read from its collision geometry where it
+  can be (one box with equal x and y half-sizes, within 10 %: a quarter turn; one box: a half turn; one
+  cylinder, capsule or sphere: round; anything else, a mesh: none);
+- each named site of such an object but its default site, as a part of it: ``square_nut_handle``
+  (holding the part is holding the object);
+- objects with joints that are not free (a door and its lever) and their jointed bodies, as
+  fixtures with a joint angle;
+- the bodies the arena puts in the world (pegs, bins) as fixtures, and the arena's named
+  sites (``table_top``);
+- visual objects (PickPlace's target markers) as fixed markers: ``visual_milk``.
+
+The workspace boxes come from the scene too: the table top (or the bins' floors) within the
+robot's reach. Nothing here imports robosuite at module level; :func:`generic_adapter` loads
+the scene when it is first asked for one.
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from bebop_dsl.backends.robosuite.adapters.base import EnvAdapter, EnvDefaults, Entity, EntityRefs
+
+# robosuite 1.5.2's single-arm manipulation environments (robosuite.environments.manipulation).
+# The *Single variants pick their object at random in every reset, so their entities change
+# from episode to episode: name the fixed variants (PickPlaceMilk, NutAssemblySquare) instead.
+ROBOSUITE_ENVS = (
+    "Lift", "Stack", "NutAssembly", "NutAssemblySquare", "NutAssemblyRound", "PickPlace", "PickPlaceMilk",
+    "PickPlaceBread", "PickPlaceCereal", "PickPlaceCan", "Door", "Wipe", "ToolHang",
+)
+SQUARE_TOLERANCE = 0.1  # x and y half-sizes within 10 % count as equal (Lift's cube: 2.0-2.2 cm, drawn per side)
+FAR = 5.0  # m: an object a reset leaves further than this from the world origin is not in the scene
+REACH_SHARE = 0.8  # of the arm's stretched length: how far from its base the workspace reaches
+MARGIN = 0.02  # m: the workspace keeps this far inside the table's edges
+# Heights above the table top (m); MAPLE's Lift boxes on its 0.8 m table.
+BOUNDS_HEIGHT, GRASP_HEIGHT, PUSH_HEIGHT, LIFT_CLEARANCE = 0.25, 0.15, 0.05, 0.15
+
+_MJ_PLANE, _MJ_SPHERE, _MJ_CAPSULE, _MJ_CYLINDER, _MJ_BOX, _MJ_MESH = 0, 2, 3, 5, 6, 7
+_MJ_FREE, _MJ_SLIDE, _MJ_HINGE = 0, 2, 3
+
+
+def snake(name: str) -> str:
+    """robosuite's object names as goal-file names: SquareNut -> square_nut, VisualMilk -> visual_milk."""
+    text = re.sub(r"(?<=[a-z0-9])(?=[A-Z])", "_", name)
+    return re.sub(r"[^A-Za-z0-9_]+", "_", text).strip("_").lower() or "entity"
+
+
+@dataclass(frozen=True)
+class Found:
+    """One discovered entity: what the primitives need (`entity`), where it is, what it is."""
+
+    entity: Entity
+    kind: str                  # object | part | fixture | marker | site
+    body: str | None = None
+    site: str | None = None
+    object: str | None = None  # the MujocoObject whose contact geoms are held (graspable)
+    joint: str | None = None   # a fixture's hinge or slide
+    tags: tuple[str, ...] = ()
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Scene:
+    """What discovery found in one environment with one robot (plain data, no simulator objects)."""
+
+    name: str
+    robot: str
+    entities: dict = field(default_factory=dict)  # name -> Found
+    table: tuple = ()        # ((lo x, y, z), (hi x, y, z)) of the table top (or the bins' floors)
+    workspace: tuple = ()    # the table top within the robot's reach, at table height
+    base: tuple = ()         # the robot base's world position
+    reach: float = 0.0       # the arm's stretched length (m)
+    defaults: EnvDefaults | None = None
+
+
+def _symmetry(model, geom_ids) -> tuple[int, str]:
+    """Rotational symmetry about z from one object's collision geoms (order, how it was decided)."""
+    solid = [g for g in geom_ids if int(model.geom_type[g]) != _MJ_PLANE]
+    if len(solid) != 1:
+        return 1, f"{len(solid)} collision geoms: no symmetry assumed"
+    g = solid[0]
+    kind, size = int(model.geom_type[g]), model.geom_size[g]
+    if kind == _MJ_BOX:
+        if abs(size[0] - size[1]) <= SQUARE_TOLERANCE * max(size[0], size[1]):
+            return 4, "a box with equal x and y half-sizes: a quarter turn"
+        return 2, "a box: a half turn"
+    if kind in (_MJ_CYLINDER, _MJ_CAPSULE, _MJ_SPHERE):
+        return 0, "round"
+    return 1, "a mesh: no symmetry assumed (declare it with `with symmetry = ...`)"
+
+
+def _geom_box(model, data, g):
+    half = np.abs(np.asarray(data.geom_xmat[g]).reshape(3, 3)) @ np.asarray(model.geom_size[g][:3])
+    centre = np.asarray(data.geom_xpos[g])
+    return centre - half, centre + half
+
+
+def _body_geoms(model, body_id):
+    return [g for g in range(model.ngeom) if int(model.geom_bodyid[g]) == body_id]
+
+
+def discover(env, name: str, robot: str) -> Scene:
+    """The entities and boxes of a made and reset environment."""
+    sim, mjmodel = env.sim, env.sim.model
+    model, data = sim.model._model, sim.data._data
+    found: dict[str, Found] = {}
+
+    def add(key, item):
+        base, n = key, 2
+        while key in found:
+            key, n = f"{base}_{n}", n + 1
+        found[key] = item
+
+    objects = list(env.model.mujoco_objects)
+    object_roots = set()
+    for obj in objects:
+        root = mjmodel.body_name2id(obj.root_body)
+        object_roots.add(root)
+        pos = np.asarray(data.xpos[root])
+        joints = [j for j in range(model.njnt) if mjmodel.joint_id2name(j) in obj.joints]
+        free = [j for j in joints if int(model.jnt_type[j]) == _MJ_FREE]
+        if np.linalg.norm(pos) > FAR:
+            continue
+        key = snake(obj.name)
+        geoms = [mjmodel.geom_name2id(g) for g in obj.contact_geoms if g in mjmodel.geom_names]
+        if free:
+            order, why = _symmetry(model, geoms)
+            add(key, Found(Entity(symmetry=order), "object", body=obj.root_body, object=obj.name,
+                           tags=("graspable",), note=why))
+            for site in obj.sites:
+                suffix = site[len(obj.naming_prefix):] if site.startswith(obj.naming_prefix) else site
+                suffix = re.sub(r"(_default)?_site$", "", suffix)
+                if suffix in ("default", "") or site not in mjmodel.site_names:
+                    continue
+                add(f"{key}_{snake(suffix)}", Found(Entity(symmetry=1), "part", body=obj.root_body, site=site,
+                                                    object=obj.name, note=f"a site of {key}"))
+        elif not geoms and not joints:
+            add(key, Found(Entity(symmetry=0, fixture=True), "marker", body=obj.root_body,
+                           note="a visual marker (no collision geoms)"))
+        else:
+            order, why = _symmetry(model, geoms)
+            add(key, Found(Entity(symmetry=order, fixture=True), "fixture", body=obj.root_body, object=obj.name,
+                           note="jointed to the world"))
+            for j in joints:
+                if int(model.jnt_type[j]) in (_MJ_HINGE, _MJ_SLIDE):
+                    body = mjmodel.body_id2name(int(model.jnt_bodyid[j]))
+                    add(snake(body.removeprefix(obj.naming_prefix)) if body != obj.root_body else f"{key}_joint",
+                        Found(Entity(symmetry=1, fixture=True), "fixture", body=body, joint=mjmodel.joint_id2name(j),
+                              note=f"a part of {key} on joint {mjmodel.joint_id2name(j)}"))
+    robot_prefixes = ("robot", "gripper", "mount", "fixed_mount", "left_eef", "right_eef")
+    supports = []
+    for b in range(1, model.nbody):
+        if int(model.body_parentid[b]) != 0 or b in object_roots:
+            continue
+        body = mjmodel.body_id2name(b) or ""
+        if body.startswith(robot_prefixes) or body in ("world",):
+            continue
+        geoms = _body_geoms(model, b)
+        for child in range(model.nbody):  # the arena body's own sub-bodies (a bin's walls)
+            if int(model.body_parentid[child]) == b:
+                geoms += _body_geoms(model, child)
+        collide = [g for g in geoms if model.geom_contype[g] or model.geom_conaffinity[g]]
+        if body == "table" or body.startswith("bin"):
+            supports.append((body, collide))
+        if body == "table":
+            continue
+        order, why = _symmetry(model, collide)
+        add(snake(body), Found(Entity(symmetry=order, fixture=True), "fixture", body=body,
+                               note="a body of the arena"))
+    for s in range(model.nsite):
+        site = mjmodel.site_id2name(s) or ""
+        root = int(model.body_rootid[int(model.site_bodyid[s])])
+        if root in object_roots or site.startswith(robot_prefixes) or not site:
+            continue  # an object's sites are its parts (above)
+        if (mjmodel.body_id2name(root) or "").startswith(robot_prefixes):
+            continue
+        add(snake(site), Found(Entity(symmetry=0, fixture=True), "site", site=site, note="a named site"))
+    table, lift_top = _table(model, data, supports)
+    arm = env.robots[0]
+    base = np.asarray(data.xpos[mjmodel.body_name2id(arm.robot_model.root_body)])
+    reach = _reach(env)
+    lo, hi = np.array(table[0], float), np.array(table[1], float)
+    lo[:2] += MARGIN
+    hi[:2] -= MARGIN
+    r = REACH_SHARE * reach
+    lo[:2] = np.maximum(lo[:2], base[:2] - r)
+    hi[:2] = np.minimum(hi[:2], base[:2] + r)
+    hi = np.maximum(hi, lo)
+    top = float(table[1][2])
+    workspace = ((*lo[:2], top), (*hi[:2], top))
+
+    def box(height, below=0.0, grow=0.0):
+        return ((float(lo[0] - grow), float(lo[1] - grow), top - below),
+                (float(hi[0] + grow), float(hi[1] + grow), top + height))
+
+    centre = ((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, top)
+    defaults = EnvDefaults(
+        robosuite_name=name, controller="OSC_POSITION_YAW", origin=tuple(float(v) for v in centre),
+        bounds=box(BOUNDS_HEIGHT), grasp_bounds=box(GRASP_HEIGHT), push_bounds=box(PUSH_HEIGHT),
+        position_limits=box(BOUNDS_HEIGHT + LIFT_CLEARANCE, below=0.05, grow=0.05),
+        lift_height=float(max(lift_top, top) + LIFT_CLEARANCE),
+    )
+    return Scene(name=name, robot=robot, entities=found, table=table, workspace=workspace,
+                 base=tuple(float(v) for v in base), reach=float(reach), defaults=defaults)
+
+
+def _table(model, data, supports):
+    """The table top box (or the bins' floors), and the top of the tallest support part (bin walls)."""
+    boxes = []
+    tallest = -math.inf
+    for _, geoms in supports:
+        parts = [_geom_box(model, data, g) for g in geoms]
+        if not parts:
+            continue
+        tallest = max(tallest, max(p[1][2] for p in parts))
+        # the floor: the part with the largest footprint
+        floor = max(parts, key=lambda p: (p[1][0] - p[0][0]) * (p[1][1] - p[0][1]))
+        boxes.append(floor)
+    if not boxes:  # no table: a box in front of the robot at 0.8 m
+        return ((-0.3, -0.3, 0.8), (0.3, 0.3, 0.8)), 0.8
+    lo = np.min([b[0] for b in boxes], axis=0)
+    hi = np.max([b[1] for b in boxes], axis=0)
+    top = float(min(b[1][2] for b in boxes))
+    return ((float(lo[0]), float(lo[1]), top), (float(hi[0]), float(hi[1]), top)), float(tallest)
+
+
+def _reach(env) -> float:
+    """The arm's stretched length: the distances between its consecutive joint anchors, and to the grip site."""
+    sim, arm = env.sim, env.robots[0]
+    model, data = sim.model._model, sim.data._data
+    anchors = [np.asarray(data.xanchor[sim.model.joint_name2id(j)]) for j in arm.robot_joints]
+    anchors.append(np.asarray(data.site_xpos[arm.eef_site_id["right"]]))
+    return float(sum(np.linalg.norm(b - a) for a, b in zip(anchors, anchors[1:])))
+
+
+class GenericAdapter(EnvAdapter):
+    """A robosuite environment seen through discovery (not registered: :func:`generic_adapter` makes them)."""
+
+    scene: Scene
+
+    def locate(self, env):
+        m = env.sim.model
+        by_name = {o.name: o for o in env.model.mujoco_objects}
+        refs = {}
+        for key, item in self.scene.entities.items():
+            refs[key] = EntityRefs(
+                body=None if item.body is None else m.body_name2id(item.body),
+                site=None if item.site is None else m.site_name2id(item.site),
+                geoms=by_name.get(item.object) if item.kind in ("object", "part") else None)
+        return refs
+
+    def angle(self, env, entity):
+        item = self.scene.entities[entity]
+        if item.joint is None:
+            raise KeyError(entity)
+        return float(env.sim.data.qpos[env.sim.model.get_joint_qpos_addr(item.joint)])
+
+
+_SCENES: dict[tuple[str, str], Scene] = {}
+_ADAPTERS: dict[tuple[str, str], type[GenericAdapter]] = {}
+
+
+def load_scene(name: str, robot: str = "Panda") -> Scene:
+    """Make the environment once with `robot`, reset it with seed 0 and discover its entities (cached)."""
+    key = (name, robot)
+    if key not in _SCENES:
+        from bebop_dsl.backends.robosuite.constants import GRIPPERS, ROBOTS
+        from bebop_dsl.backends.robosuite.world import make_robosuite_env
+
+        gripper = GRIPPERS[ROBOTS[robot].default_gripper]
+        env = make_robosuite_env(name, robot, gripper, 10, 150, 5.0)
+        try:
+            env.rng.bit_generator.state = np.random.default_rng(0).bit_generator.state
+            env.reset()
+            _SCENES[key] = discover(env, name, robot)
+        finally:
+            env.close()
+    return _SCENES[key]
+
+
+def generic_adapter(name: str, robot: str = "Panda") -> type[GenericAdapter]:
+    """The adapter class of a robosuite environment without its own adapter (loads the scene once)."""
+    key = (name, robot)
+    if key not in _ADAPTERS:
+        scene = load_scene(name, robot)
+        cls = type(f"Generic{name}Adapter", (GenericAdapter,), {
+            "defaults": scene.defaults, "entities": {k: f.entity for k, f in scene.entities.items()},
+            "scene": scene, "observables": {},
+        })
+        cls.name = name  # set after the class is made: generic adapters stay out of the registry
+        _ADAPTERS[key] = cls
+    return _ADAPTERS[key]

@@ -1,0 +1,79 @@
+"""Scenes without an adapter: entities, symmetries and boxes discovered from the loaded model."""
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from bebop_dsl.backends.protocol import BackendConfigError
+from bebop_dsl.cli import cli
+
+pytestmark = [pytest.mark.sim, pytest.mark.usefixtures("in_repo_root")]
+
+
+def test_nut_assembly_square_entities_and_symmetries_come_from_its_geometry():
+    from bebop_dsl.backends.robosuite.adapters.generic import load_scene
+
+    scene = load_scene("NutAssemblySquare")
+    found = scene.entities
+    assert found["square_nut"].kind == "object" and found["square_nut"].tags == ("graspable",)
+    assert found["square_nut_handle"].kind == "part"  # a site of the nut
+    assert "round_nut" not in found  # parked 10 m away by the single-nut variant
+    assert found["peg1"].entity.symmetry == 4 and found["peg1"].entity.fixture  # a square box
+    assert found["peg2"].entity.symmetry == 0  # a cylinder
+    assert "table_top" in found
+    (lo, hi) = scene.defaults.grasp_bounds
+    assert lo[2] == pytest.approx(0.82) and hi[2] == pytest.approx(0.97)  # the table top, 0.82 m
+    assert scene.defaults.lift_height == pytest.approx(0.97)
+    assert scene.base[0] + 0.9 * scene.reach > hi[0]  # within the arm's reach
+
+
+def test_the_lift_cube_is_a_quarter_turn_the_milk_carton_has_none():
+    from bebop_dsl.backends.robosuite.adapters.generic import generic_adapter, load_scene
+
+    assert generic_adapter("Lift").entities["cube"].symmetry == 4
+    milk = load_scene("PickPlaceMilk").entities
+    assert milk["milk"].entity.symmetry == 1 and "bread" not in milk
+    assert milk["visual_milk"].kind == "marker" and {"bin1", "bin2"} <= set(milk)
+
+
+def test_unknown_entity_of_a_discovered_scene_says_what_there_is():
+    from bebop_dsl.backends.robosuite.config import check_config
+
+    with pytest.raises(BackendConfigError) as err:
+        check_config({"name": "PickPlaceMilk"}, {"m": {"binding": "milc", "tags": []}})
+    assert "did you mean 'milk'?" in str(err.value) and "visual_milk" in str(err.value)
+    with pytest.raises(BackendConfigError, match=r"did you mean 'PickPlaceMilk'\?"):
+        check_config({"name": "PickPlaceMlik"}, {})
+
+
+def test_a_goal_file_declares_what_discovery_cannot_tell(tmp_path):
+    goal = tmp_path / "milk.goal"
+    goal.write_text('task t\ndomain robosuite\nenv PickPlaceMilk { horizon: 20, origin: (0.1, 0.015, 0.82) }\n'
+                    'object milk = milk graspable with symmetry = 0, grasp_point = (0, 0, 0.02)\n'
+                    'object spot = visual_milk\ngoal at(milk, spot, (0, 0, 0), free = true)\n')
+    out = tmp_path / "milk.json"
+    result = CliRunner().invoke(cli, ["compile", "domains/robosuite.bdl", str(goal), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    tree = json.loads(out.read_text())
+    assert tree["objects"]["milk"]["properties"] == {"symmetry": 0, "grasp_point": [0, 0, 0.02]}
+
+    from bebop_dsl.backends.robosuite.backend import RobosuiteBackend
+
+    backend = RobosuiteBackend(tree["env"], tree["objects"])
+    try:
+        backend.reset(1)
+        np.testing.assert_allclose(backend.observe("grasp_point", "milk"), [0, 0, 0.02])
+        assert backend.observe("yaw", "milk") == 0.0  # declared round
+        lo, hi = backend.settings.grasp_bounds
+        assert np.all(backend.pos("milk")[:2] >= lo[:2]) and np.all(backend.pos("milk")[:2] <= hi[:2])
+        result = backend.run_primitive("grasp", {"object": "milk", "offset": np.zeros(3), "yaw": 0.0}, 5)
+        assert result.fault is None and result.steps == 5
+    finally:
+        backend.close()
+
+    bad = tmp_path / "bad.goal"
+    bad.write_text(goal.read_text().replace("symmetry = 0", "symetry = 0"))
+    result = CliRunner().invoke(cli, ["compile", "domains/robosuite.bdl", str(bad)])
+    assert result.exit_code == 2
+    assert f"{bad}:4:35: error: unknown entity property 'symetry' (did you mean 'symmetry'?)" in result.output
