@@ -6,11 +6,12 @@
 - :mod:`.tune`: ``tune``
 - :mod:`.report`: ``report``
 - :mod:`.interop`: ``export``, ``import``
+- :mod:`.scenes`: ``envs``, ``inspect``
 """
-from bebop_dsl.cli import compile, interop, report, run, show, tune
+from bebop_dsl.cli import compile, interop, report, run, scenes, show, tune
 from bebop_dsl.cli.app import cli, main
 
-for _module in (compile, show, run, tune, report, interop):
+for _module in (compile, show, run, tune, report, interop, scenes):
     for _command in _module.COMMANDS:
         cli.add_command(_command)
 

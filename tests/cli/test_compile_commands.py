@@ -115,7 +115,8 @@ def test_subprocess_no_traceback(tmp_path):
 @pytest.mark.parametrize("edit, message", [
     (("carry_height: 1.0", 'carry_height: "high"'), "env.carry_height must be a number, got 'high'"),
     (("lift_height: 0.95", "lift_heigth: 0.95"), "unknown robosuite env setting 'lift_heigth'"),
-    (("env NutAssemblyRound", "env NutAssembly"), "unknown robosuite environment 'NutAssembly'"),
+    (("env NutAssemblyRound", "env NutAssemblyRond"),
+     "unknown robosuite environment 'NutAssemblyRond' (did you mean 'NutAssemblyRound'?)"),
     (("object nut = round_nut", "object nut = square_nut"), "NutAssemblyRound has no entity 'square_nut'"),
 ])
 def test_the_backend_checks_env_settings_and_bindings_at_compile_time(tmp_path, edit, message):
