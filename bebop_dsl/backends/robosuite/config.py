@@ -242,7 +242,7 @@ def parse_objects(objects: dict, settings: BackendSettings) -> dict[str, str]:
 
 
 # What a goal file may declare of an entity (`object o = e with symmetry = 0`), and how it is checked.
-ENTITY_PROPERTIES = ("symmetry", "grasp_point", "fixture")
+ENTITY_PROPERTIES = ("symmetry", "grasp_point", "grasp_yaw", "fixture")
 
 
 def entity_properties(spec: dict, entity: Entity, key: str) -> Entity:
@@ -268,6 +268,8 @@ def entity_properties(spec: dict, entity: Entity, key: str) -> Entity:
             changes[prop] = int(value)
         elif prop == "grasp_point":
             changes[prop] = tuple(float(v) for v in _vec3(value, f"{key}.properties.{prop}"))
+        elif prop == "grasp_yaw":
+            changes[prop] = _number(value, f"{key}.properties.{prop}")
         elif not isinstance(value, bool):
             raise BackendConfigError(f"fixture must be true or false, got {value!r}", f"{key}.properties.{prop}")
         else:

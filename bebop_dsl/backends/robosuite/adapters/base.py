@@ -93,12 +93,16 @@ class Entity:
     grasp_point : tuple
         Where a grasp should aim, as an offset from the entity's position in the grasp's own
         frame (the entity's, or the world's for a round one); measured by bench/grasp_points.py.
+    grasp_yaw : float
+        Added to every grasp's yaw (rad): the heading, relative to the entity's, at which the
+        fingers close across the grasp point (the square nut's handle); bench/grasp_points.py --yaws.
     """
 
     symmetry: int = 1
     fixture: bool = False
     hooked: bool = False
     grasp_point: tuple = (0.0, 0.0, 0.0)
+    grasp_yaw: float = 0.0
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,8 @@ holds becomes its entities (docs/backend.md, "Scenes without an adapter"):
   variants park the others 10 m away): ``milk``, ``square_nut`` (robosuite's object name in
   snake case), graspable, its rotational symmetry read from its collision geometry where it
   can be (one box with equal x and y half-sizes, within 10 %: a quarter turn; one box: a half turn; one
-  cylinder, capsule or sphere: round; anything else, a mesh: none);
+  cylinder, capsule or sphere: round; a mesh by its outline seen from above: filling its
+  bounding box, a box; filling pi/4 of a square box, round; anything else: none);
 - each named site of such an object but its default site, as a part of it: ``square_nut_handle``
   (holding the part is holding the object);
 - objects with joints that are not free (a door and its lever) and their jointed bodies, as
@@ -38,14 +39,30 @@ ROBOSUITE_ENVS = (
     "PickPlaceBread", "PickPlaceCereal", "PickPlaceCan", "Door", "Wipe", "ToolHang",
 )
 SQUARE_TOLERANCE = 0.1  # x and y half-sizes within 10 % count as equal (Lift's cube: 2.0-2.2 cm, drawn per side)
+BOX_FILL = 0.95  # a mesh outline filling this much of its bounding box is a box
+ROUND_FILL_TOLERANCE = 0.04  # a square-boxed outline filling pi/4 (0.785) give or take this is round
 FAR = 5.0  # m: an object a reset leaves further than this from the world origin is not in the scene
 REACH_SHARE = 0.8  # of the arm's stretched length: how far from its base the workspace reaches
 MARGIN = 0.02  # m: the workspace keeps this far inside the table's edges
 # Heights above the table top (m); MAPLE's Lift boxes on its 0.8 m table.
 BOUNDS_HEIGHT, GRASP_HEIGHT, PUSH_HEIGHT, LIFT_CLEARANCE = 0.25, 0.15, 0.05, 0.15
+# An approach crosses this far above the tallest part of a support (a bin's walls): MAPLE's
+# PickPlaceCan lift height, 1.0 m over walls 0.9 m high (and Lift's 0.95 m is the table's 0.8 + 0.15).
+WALL_CLEARANCE = 0.1
 
 _MJ_PLANE, _MJ_SPHERE, _MJ_CAPSULE, _MJ_CYLINDER, _MJ_BOX, _MJ_MESH = 0, 2, 3, 5, 6, 7
 _MJ_FREE, _MJ_SLIDE, _MJ_HINGE = 0, 2, 3
+
+
+# Grasp points and yaws of robosuite's objects, by model class, measured with bench/grasp_points.py
+# on the Panda (seeds 100-103, yaw 0 unless a yaw is given): a scene's discovered object gets its
+# class's values; a goal file may declare others (`with grasp_point = ...`).
+MEASURED_GRASPS = {
+    "MilkObject": {"grasp_point": (0.0, 0.0, 0.04)},     # 4/4 lifts held at z +0.04 (1x1x3 grid in z)
+    "BreadObject": {"grasp_point": (0.0, 0.0, 0.0)},     # 3/4 at the centre
+    "CerealObject": {"grasp_point": (0.0, 0.0, 0.04)},   # 4/4 at z +0.04
+    "SquareNutObject": {"grasp_point": (0.054, 0.0, 0.0), "grasp_yaw": math.pi / 2},  # its handle, 3/3
+}
 
 
 def snake(name: str) -> str:
@@ -95,7 +112,36 @@ def _symmetry(model, geom_ids) -> tuple[int, str]:
         return 2, "a box: a half turn"
     if kind in (_MJ_CYLINDER, _MJ_CAPSULE, _MJ_SPHERE):
         return 0, "round"
-    return 1, "a mesh: no symmetry assumed (declare it with `with symmetry = ...`)"
+    if kind == _MJ_MESH:
+        return _mesh_symmetry(model, g)
+    return 1, "no symmetry assumed (declare it with `with symmetry = ...`)"
+
+
+def _mesh_symmetry(model, g) -> tuple[int, str]:
+    """A mesh's symmetry from its outline seen from above: how much of its bounding box its convex
+    hull fills (a box about 1, a cylinder pi/4) and whether the box is square."""
+    from scipy.spatial import ConvexHull
+
+    mesh = int(model.geom_dataid[g])
+    start, count = int(model.mesh_vertadr[mesh]), int(model.mesh_vertnum[mesh])
+    verts = np.asarray(model.mesh_vert[start:start + count], float)
+    w, x, y, z = model.geom_quat[g]  # the mesh in its body's frame
+    rot = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                    [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                    [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    flat = (verts @ rot.T)[:, :2]
+    extent = flat.max(axis=0) - flat.min(axis=0)
+    if count < 3 or np.min(extent) <= 0:
+        return 1, "a mesh: no symmetry assumed (declare it with `with symmetry = ...`)"
+    fill = ConvexHull(flat).volume / float(extent[0] * extent[1])  # a 2-d hull's volume is its area
+    square = abs(extent[0] - extent[1]) <= SQUARE_TOLERANCE * max(extent)
+    seen = (f"a mesh whose outline fills {fill:.0%} of its {'square' if square else 'oblong'} "
+            f"{100 * extent[0]:.1f} x {100 * extent[1]:.1f} cm box")
+    if fill >= BOX_FILL:
+        return (4, seen + ": a quarter turn") if square else (2, seen + ": a half turn")
+    if square and abs(fill - math.pi / 4) <= ROUND_FILL_TOLERANCE:
+        return 0, seen + ": round"
+    return 1, seen + ": no symmetry assumed (declare it with `with symmetry = ...`)"
 
 
 def _geom_box(model, data, g):
@@ -134,7 +180,8 @@ def discover(env, name: str, robot: str) -> Scene:
         geoms = [mjmodel.geom_name2id(g) for g in obj.contact_geoms if g in mjmodel.geom_names]
         if free:
             order, why = _symmetry(model, geoms)
-            add(key, Found(Entity(symmetry=order), "object", body=obj.root_body, object=obj.name,
+            measured = MEASURED_GRASPS.get(type(obj).__name__, {})
+            add(key, Found(Entity(symmetry=order, **measured), "object", body=obj.root_body, object=obj.name,
                            tags=("graspable",), note=why))
             for site in obj.sites:
                 suffix = site[len(obj.naming_prefix):] if site.startswith(obj.naming_prefix) else site
@@ -207,7 +254,7 @@ def discover(env, name: str, robot: str) -> Scene:
         robosuite_name=name, controller="OSC_POSITION_YAW", origin=tuple(float(v) for v in centre),
         bounds=box(BOUNDS_HEIGHT), grasp_bounds=box(GRASP_HEIGHT), push_bounds=box(PUSH_HEIGHT),
         position_limits=box(BOUNDS_HEIGHT + LIFT_CLEARANCE, below=0.05, grow=0.05),
-        lift_height=float(max(lift_top, top) + LIFT_CLEARANCE),
+        lift_height=float(max(top + LIFT_CLEARANCE, lift_top + WALL_CLEARANCE)),
     )
     return Scene(name=name, robot=robot, entities=found, table=table, workspace=workspace,
                  base=tuple(float(v) for v in base), reach=float(reach), defaults=defaults)

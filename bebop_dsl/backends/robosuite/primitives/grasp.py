@@ -33,6 +33,9 @@ class Grasp(Primitive):
         if not backend.commander.uses_yaw:
             return target, 0.0
         goal_yaw = backend.yaw(obj) + float(yaw)
+        turn = backend.adapter.entities[backend.entity(obj)].grasp_yaw
+        if turn:  # the fingers close across this entity's grasp point at a turn from its heading
+            goal_yaw += turn
         period = backend.grasp_period(obj)
         if period is not None and period < np.pi:
             # Same grasp at the nearest equivalent heading: a long turn drags the fingers sideways.
