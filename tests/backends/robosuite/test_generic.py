@@ -28,13 +28,16 @@ def test_nut_assembly_square_entities_and_symmetries_come_from_its_geometry():
     assert scene.base[0] + 0.9 * scene.reach > hi[0]  # within the arm's reach
 
 
-def test_the_lift_cube_is_a_quarter_turn_the_milk_carton_has_none():
+def test_symmetries_from_geometry_boxes_and_mesh_outlines():
     from bebop_dsl.backends.robosuite.adapters.generic import generic_adapter, load_scene
 
-    assert generic_adapter("Lift").entities["cube"].symmetry == 4
+    assert generic_adapter("Lift").entities["cube"].symmetry == 4  # a box, 2.0-2.2 cm a side
     milk = load_scene("PickPlaceMilk").entities
-    assert milk["milk"].entity.symmetry == 1 and "bread" not in milk
-    assert milk["visual_milk"].kind == "marker" and {"bin1", "bin2"} <= set(milk)
+    assert "bread" not in milk and milk["visual_milk"].kind == "marker" and {"bin1", "bin2"} <= set(milk)
+    four = load_scene("PickPlace").entities
+    # meshes: a 4 x 4 cm carton, a 10 x 3 cm box, and the can's round outline (78 % of its box)
+    assert [four[o].entity.symmetry for o in ("milk", "cereal", "can")] == [4, 2, 0]
+    assert milk["milk"].entity.grasp_point == (0.0, 0.0, 0.04)  # measured (MEASURED_GRASPS)
 
 
 def test_unknown_entity_of_a_discovered_scene_says_what_there_is():
@@ -77,3 +80,19 @@ def test_a_goal_file_declares_what_discovery_cannot_tell(tmp_path):
     result = CliRunner().invoke(cli, ["compile", "domains/robosuite.bdl", str(bad)])
     assert result.exit_code == 2
     assert f"{bad}:4:35: error: unknown entity property 'symetry' (did you mean 'symmetry'?)" in result.output
+
+
+def test_the_square_nut_is_grasped_by_its_handle_at_its_measured_yaw():
+    from bebop_dsl.backends.robosuite.backend import RobosuiteBackend
+
+    backend = RobosuiteBackend({"name": "NutAssemblySquare"}, {"nut": {"binding": "square_nut", "tags": []}})
+    try:
+        backend.reset(100)
+        point = backend.observe("grasp_point", "nut")
+        np.testing.assert_allclose(point, [0.054, 0.0, 0.0])  # the handle, in the nut's frame
+        grasp = backend.run_primitive("grasp", {"object": "nut", "offset": point, "yaw": 0.0}, 20)
+        assert grasp.fault is None and grasp.completed and backend.observe("holding", "nut")
+        turn = (backend.commander.eef_yaw() - backend.observe("yaw", "nut") + np.pi / 2) % np.pi - np.pi / 2
+        assert abs(abs(turn) - np.pi / 2) < 0.25  # the fingers close across the handle
+    finally:
+        backend.close()
