@@ -96,3 +96,26 @@ def test_the_square_nut_is_grasped_by_its_handle_at_its_measured_yaw():
         assert abs(abs(turn) - np.pi / 2) < 0.25  # the fingers close across the handle
     finally:
         backend.close()
+
+
+def test_a_jointed_object_is_a_fixture_with_its_joints_angles():
+    """Door has an adapter of its own; seen through the generic one its door and latch are found too."""
+    from bebop_dsl.backends.robosuite.adapters.generic import generic_adapter
+    from bebop_dsl.backends.robosuite.config import parse_env
+    from bebop_dsl.backends.robosuite.world import make_env
+
+    cls = generic_adapter("Door")
+    assert cls.entities["door"].fixture and cls.entities["door_hinge"].fixture
+    assert {"door_latch", "door_handle"} <= set(cls.entities)
+    adapter = cls(parse_env({"name": "Door"}))
+    env = make_env(adapter)
+    try:
+        env.reset()
+        env.sim.data.qpos[env.hinge_qpos_addr] = 0.3
+        env.sim.forward()
+        assert adapter.angle(env, "door_hinge") == pytest.approx(0.3)
+        assert adapter.angle(env, "door_latch") == pytest.approx(float(env.sim.data.qpos[env.handle_qpos_addr]))
+        with pytest.raises(KeyError):
+            adapter.angle(env, "door_handle")
+    finally:
+        env.close()

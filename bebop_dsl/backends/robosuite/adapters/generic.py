@@ -199,10 +199,16 @@ def discover(env, name: str, robot: str) -> Scene:
                            note="jointed to the world"))
             for j in joints:
                 if int(model.jnt_type[j]) in (_MJ_HINGE, _MJ_SLIDE):
-                    body = mjmodel.body_id2name(int(model.jnt_bodyid[j]))
-                    add(snake(body.removeprefix(obj.naming_prefix)) if body != obj.root_body else f"{key}_joint",
-                        Found(Entity(symmetry=1, fixture=True), "fixture", body=body, joint=mjmodel.joint_id2name(j),
-                              note=f"a part of {key} on joint {mjmodel.joint_id2name(j)}"))
+                    body, joint = mjmodel.body_id2name(int(model.jnt_bodyid[j])), mjmodel.joint_id2name(j)
+                    part = re.sub(r"_joint$", "", joint.removeprefix(obj.naming_prefix)) or "joint"
+                    add(f"{key}_{snake(part)}", Found(Entity(symmetry=1, fixture=True), "fixture", body=body,
+                                                      joint=joint, note=f"a part of {key} on its joint {joint}"))
+            for site in obj.sites:
+                suffix = re.sub(r"(_default)?_site$", "", site.removeprefix(obj.naming_prefix))
+                if suffix in ("default", "") or site not in mjmodel.site_names:
+                    continue
+                add(f"{key}_{snake(suffix)}", Found(Entity(symmetry=0, fixture=True), "site", site=site,
+                                                    note=f"a site of {key}"))
     robot_prefixes = ("robot", "gripper", "mount", "fixed_mount", "left_eef", "right_eef")
     supports = []
     for b in range(1, model.nbody):
