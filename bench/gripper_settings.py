@@ -17,7 +17,12 @@ finger command per control step, as the backend builds it):
   whole travel in a step); then open the same way. The sign of the model's last finger command
   when closed is `closed_sign`;
 - **wrist turn rate**: command a turn of 1 rad (capped at 0.5 rad per step, MAPLE's) and
-  measure the turn made in each of the first 3 steps.
+  measure the turn made in each of the first 3 steps;
+- **posture**: send the hand to a goal 10 cm forward, 10 cm to the side and 10 cm down (held
+  heading) for 20 steps and measure how far from it it settles, once with robosuite's OSC
+  nullspace posture held at the reset's joints (its default) and once with the posture target
+  following the joints every step (only damping in the nullspace). Where the held posture
+  leaves the hand more than 1 cm off (half the 2 cm "arrived" ball), `posture_follows` is set.
 
 The step counts of a grasp and an open are the Panda's measured ones (close_steps 4,
 open_steps 4: bench/grasp_steps.py) scaled by how long this gripper takes to close and open
@@ -152,7 +157,20 @@ def _measure(env, robot, panda_axis):
             made = (math.atan2(now[1, 0], now[0, 0]) - before + math.pi) % (2 * math.pi) - math.pi
             rates.append(made)
             done_turn += made
+        settle = {}
+        for follows in (False, True):
+            env.rng.bit_generator.state = np.random.default_rng(0).bit_generator.state
+            env.reset()
+            part = env.robots[0].composite_controller.part_controllers["right"]  # remade by every reset
+            hold = np.asarray(env.sim.data.site_xmat[site]).reshape(3, 3).copy()
+            goal = np.array(env.sim.data.site_xpos[site]) + np.array([0.1, 0.1, -0.1])
+            for _ in range(20):
+                if follows:
+                    part.initial_joint = np.array(env.sim.data.qpos[part.qpos_index])
+                env.step(np.concatenate([goal, Rotation.from_matrix(hold).as_rotvec(), np.full(dof, -1.0)]))
+            settle[follows] = float(np.linalg.norm(np.asarray(env.sim.data.site_xpos[site]) - goal))
         return {
+            "settles_held": round(settle[False], 4), "settles_following": round(settle[True], 4),
             "robot": robot, "gripper": name, "dof": dof, "down": down.tolist(), "tilt_deg": round(tilt, 1),
             "snap_error": round(snap_error, 3), "pads_axis": axis, "close_stop": close_stop, "open_stop": open_stop,
             "closed_sign": closed_sign, "turn_rates": [round(r, 3) for r in rates],
@@ -175,23 +193,25 @@ def main() -> None:
         for robot in robots:
             results.append(measure(robot, extra, panda["pads_axis"]))
     print("| robot | gripper | loads | down axes D | tilt at home (deg) | closes in | opens in | closed sign | "
-          "wrist turn per step (rad) | close_steps | open_steps |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "wrist turn per step (rad) | settles off (m): posture held / following | close_steps | open_steps |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in results:
         if "error" in r:
-            print(f"| {r['robot']} | {r['gripper'] or 'default'} | no: {r['error']} | | | | | | | | |")
+            print(f"| {r['robot']} | {r['gripper'] or 'default'} | no: {r['error']} | | | | | | | | | |")
             continue
         close_steps = math.ceil(PANDA_CLOSE_STEPS * r["close_stop"] / panda["close_stop"])
         open_steps = math.ceil(PANDA_OPEN_STEPS * r["open_stop"] / panda["open_stop"])
         r.update(close_steps=close_steps, open_steps=open_steps)
         print(f"| {r['robot']} | {r['gripper']} | yes | {r['down']} | {r['tilt_deg']} | {r['close_stop']} | "
-              f"{r['open_stop']} | {r['closed_sign']:+d} | {r['turn_rates']} | {close_steps} | {open_steps} |",
+              f"{r['open_stop']} | {r['closed_sign']:+d} | {r['turn_rates']} | {r['settles_held']} / "
+              f"{r['settles_following']} | {close_steps} | {open_steps} |",
               flush=True)
     print()
     for r in results:
         if "error" not in r:
             print(f"{r['robot']}/{r['gripper']}: down={tuple(map(tuple, r['down']))} snap_error={r['snap_error']} "
-                  f"close_steps={r['close_steps']} open_steps={r['open_steps']} closed_sign={r['closed_sign']}")
+                  f"close_steps={r['close_steps']} open_steps={r['open_steps']} closed_sign={r['closed_sign']} "
+                  f"posture_follows={r['settles_held'] > 0.01}")
 
 
 if __name__ == "__main__":

@@ -251,6 +251,9 @@ class RobosuiteBackend:
         action = self.commander.action(goal_pos, yaw, gripper)
         if not np.all(np.isfinite(action)):
             raise SimulationFault("non-finite controller goal (the state it was computed from is corrupt)")
+        if self.settings.hand.posture_follows:  # the nullspace only damps (HandSettings.posture_follows)
+            arm = self.env.robots[0].composite_controller.part_controllers["right"]  # remade by every reset
+            arm.initial_joint = np.array(self.env.sim.data.qpos[arm.qpos_index])
         try:
             _, reward, _, _ = self.env.step(action)
         except Exception as exc:  # robosuite/MuJoCo raising mid-step: the episode is over

@@ -87,11 +87,17 @@ class HandSettings:
     max_turn_per_step : float
         The most a heading goal moves toward the one asked for in one step (rad; MAPLE's
         OSC_POSITION_YAW output_max).
+    posture_follows : bool
+        Move the OSC's nullspace posture target to the arm's joints before every step, so the
+        nullspace only damps: where robosuite's posture (held at the reset's joints) leaks into
+        the hand's motion and it settles more than 1 cm off its goal (the Sawyer: 1.8 cm, 0.1 cm
+        following; bench/gripper_settings.py).
     """
 
     home_heading: float = -math.pi / 2
     down: tuple = ((-1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, -1.0))
     max_turn_per_step: float = 0.5
+    posture_follows: bool = False
 
 
 @dataclass(frozen=True)
@@ -137,7 +143,7 @@ _PARALLEL = ("PandaGripper", "RethinkGripper", "Robotiq85Gripper", "Robotiq140Gr
 # XArm7 loads, but its gripper's pad geoms (robosuite's grasp test) are not in its model.
 ROBOTS: dict[str, RobotSettings] = {
     "Panda": RobotSettings("PandaGripper", _PARALLEL),
-    "Sawyer": RobotSettings("RethinkGripper", _PARALLEL),
+    "Sawyer": RobotSettings("RethinkGripper", _PARALLEL, HandSettings(posture_follows=True)),
     "IIWA": RobotSettings("Robotiq140Gripper", _PARALLEL),
     "UR5e": RobotSettings("Robotiq85Gripper", _PARALLEL),
     "Kinova3": RobotSettings("Robotiq85Gripper", _PARALLEL),
