@@ -53,13 +53,16 @@ def test_a_misspelt_robot_is_a_positioned_compile_error(tmp_path):
 
 
 @pytest.mark.sim
-@pytest.mark.parametrize("robot", ["UR5e", "IIWA"])
-def test_another_arm_grasps_and_lifts_the_cube(robot):
+@pytest.mark.parametrize("robot, gripper", [("UR5e", None), ("IIWA", None), ("Panda", "Robotiq85Gripper")])
+def test_another_arm_or_hand_grasps_and_lifts_the_cube(robot, gripper):
     from bebop_dsl.backends.robosuite.backend import RobosuiteBackend
 
-    backend = RobosuiteBackend({"name": "Lift", "robot": robot}, CUBE)
+    env = {"name": "Lift", "robot": robot, **({"gripper": gripper} if gripper else {})}
+    backend = RobosuiteBackend(env, CUBE)
     try:
         assert type(backend.env.robots[0].robot_model).__name__ == robot
+        if gripper:
+            assert type(backend.env.robots[0].gripper["right"]).__name__ == f"Bebop{gripper}"
         backend.reset(1337)
         assert abs(backend.commander.eef_yaw()) < 0.2  # heading 0 is the hand's home heading
         grasp = backend.run_primitive("grasp", {"object": "cube", "offset": np.zeros(3), "yaw": 0.0}, 20)
