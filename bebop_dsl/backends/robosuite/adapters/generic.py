@@ -330,7 +330,13 @@ def load_scene(name: str, robot: str = "Panda") -> Scene:
         from bebop_dsl.backends.robosuite.world import make_robosuite_env
 
         gripper = GRIPPERS[ROBOTS[robot].default_gripper]
-        env = make_robosuite_env(name, robot, gripper, 10, 150, 5.0)
+        try:
+            env = make_robosuite_env(name, robot, gripper, 10, 150, 5.0)
+        except Exception as exc:  # noqa: BLE001 - robosuite refusing a combination is the user's to know
+            from bebop_dsl.backends.protocol import BackendConfigError
+
+            raise BackendConfigError(f"robosuite could not make {name} with the {robot} "
+                                     f"({type(exc).__name__}: {exc})", "env.name") from None
         try:
             env.rng.bit_generator.state = np.random.default_rng(0).bit_generator.state
             env.reset()
