@@ -7,7 +7,7 @@ holds becomes its entities (docs/backend.md, "Scenes without an adapter"):
   variants park the others 10 m away): ``milk``, ``square_nut`` (robosuite's object name in
   snake case), graspable, its rotational symmetry read from its collision geometry where it
   can be (one box with equal x and y half-sizes, within 10 %: a quarter turn; one box: a half turn; one
-  cylinder, capsule or sphere: round; a mesh by its outline seen from above: filling its
+  upright cylinder or capsule, or a sphere: round; a mesh by its outline seen from above: filling its
   bounding box, a box; filling pi/4 of a square box, round; anything else: none);
 - each named site of such an object but its default site, as a part of it: ``square_nut_handle``
   (holding the part is holding the object);
@@ -110,8 +110,12 @@ def _symmetry(model, geom_ids) -> tuple[int, str]:
         if abs(size[0] - size[1]) <= SQUARE_TOLERANCE * max(size[0], size[1]):
             return 4, "a box with equal x and y half-sizes: a quarter turn"
         return 2, "a box: a half turn"
-    if kind in (_MJ_CYLINDER, _MJ_CAPSULE, _MJ_SPHERE):
+    if kind == _MJ_SPHERE:
         return 0, "round"
+    if kind in (_MJ_CYLINDER, _MJ_CAPSULE):
+        w, x, y, _ = model.geom_quat[g]
+        upright = abs(1 - 2 * (x * x + y * y)) > 0.99  # the geom's axis (its z) along its body's z
+        return (0, "an upright cylinder: round") if upright else (2, "a lying cylinder: a half turn")
     if kind == _MJ_MESH:
         return _mesh_symmetry(model, g)
     return 1, "no symmetry assumed (declare it with `with symmetry = ...`)"
