@@ -17,7 +17,7 @@ import numpy as np
 
 from bebop_dsl.backends.protocol import PrimitiveResult
 from bebop_dsl.backends.robosuite.adapters import known_adapters
-from bebop_dsl.backends.robosuite.config import BackendSettings, parse_env, parse_objects
+from bebop_dsl.backends.robosuite.config import BackendSettings, entity_properties, parse_env, parse_objects
 from bebop_dsl.backends.robosuite.constants import PrimitiveConstants
 from bebop_dsl.backends.robosuite.controller import YAW_TOLERANCE, ArmCommander, nearest_heading
 from bebop_dsl.backends.robosuite.primitives import PRIMITIVES
@@ -79,8 +79,13 @@ class RobosuiteBackend:
         self.settings: BackendSettings = parse_env(env)
         self.bindings = parse_objects(objects, self.settings)
         self.adapter = self.settings.adapter(self.settings)
+        declared = {entity: entity_properties(objects[obj], self.adapter.entities[entity], f"objects.{obj}")
+                    for obj, entity in self.bindings.items()}
+        if any(declared[e] is not self.adapter.entities[e] for e in declared):
+            # what a goal file declares of an entity (its symmetry, its grasp point) overrides the adapter's
+            self.adapter.entities = {**self.adapter.entities, **declared}
         self.constants = PrimitiveConstants()
-        self.gripper = self.adapter.defaults.gripper
+        self.gripper = self.settings.gripper
         self.env = make_env(self.adapter, offscreen=render)
         self.env.reset()
         self.entities = Entities(self.env, self.adapter)
@@ -246,6 +251,9 @@ class RobosuiteBackend:
         action = self.commander.action(goal_pos, yaw, gripper)
         if not np.all(np.isfinite(action)):
             raise SimulationFault("non-finite controller goal (the state it was computed from is corrupt)")
+        if self.settings.hand.posture_follows:  # the nullspace only damps (HandSettings.posture_follows)
+            arm = self.env.robots[0].composite_controller.part_controllers["right"]  # remade by every reset
+            arm.initial_joint = np.array(self.env.sim.data.qpos[arm.qpos_index])
         try:
             _, reward, _, _ = self.env.step(action)
         except Exception as exc:  # robosuite/MuJoCo raising mid-step: the episode is over
