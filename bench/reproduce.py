@@ -12,6 +12,8 @@ once (one simulator process each; use at most the number of cores).
 Tasks: the shipped goal files (tasks/<task>.goal on domains/robosuite.bdl: bounds only, success
 and reward from the goals) and the paper's (`paper-<task>`: tasks/paper/<task>.goal on
 domains/robosuite-paper.bdl, hand-found defaults, the environment's success test and reward).
+The shipped ones: the eight benchmark scenes, four new kinds, two task changes for --reuse, and
+other arms and scenes without an adapter (lift_ur5e, nut_square, pnp_milk, ...).
 
 Methods: bebop (the paper's settings: design point 0 is the tree's defaults, then a 10·D uniform
 design), bebop-scratch (bebop tune's own settings on a goal file that sets no default or prior:
@@ -62,7 +64,10 @@ METHODS = {
 BENCHMARK = ["lift", "pnp", "stack", "nut", "door", "cleanup", "peg", "wipe"]
 NEW_KINDS = ["lift_off_centre", "place_elsewhere", "stack_reversed", "lift_then_place"]
 CHANGED = ["door_wide", "cleanup_moved"]  # task changes for replanning with --reuse
-TASKS = BENCHMARK + NEW_KINDS + CHANGED + [f"paper-{task}" for task in BENCHMARK]
+# other arms and scenes without an adapter of their own (the generic adapter)
+SCENES = ["lift_ur5e", "lift_iiwa", "lift_kinova3", "lift_sawyer", "nut_square", "pnp_milk", "pnp_bread",
+          "pnp_cereal", "pnp_four"]
+TASKS = BENCHMARK + NEW_KINDS + CHANGED + SCENES + [f"paper-{task}" for task in BENCHMARK]
 
 
 def sources(task: str) -> tuple[Path, Path]:
