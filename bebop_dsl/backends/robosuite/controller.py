@@ -22,7 +22,6 @@ from bebop_dsl.backends.robosuite.constants import HandSettings
 
 _PANDA_HAND = HandSettings()
 HOME_HEADING = _PANDA_HAND.home_heading  # measured: at home the 1.5 Panda grip site's x axis points along world +y
-_GRIPPER_DOWN = np.diag([-1.0, 1.0, -1.0])  # Ry(pi): z axis pointing down (the Panda's HandSettings.down)
 
 YAW_TOLERANCE = 0.20  # rad: MAPLE's orientation-reached test
 MAX_TURN_PER_STEP = _PANDA_HAND.max_turn_per_step  # rad: MAPLE's OSC_POSITION_YAW output_max for yaw
@@ -52,15 +51,11 @@ def yaw_error(goal: float, current: float) -> float:
     return wrap_half_turn(goal - current)
 
 
-def _down(hand: HandSettings) -> np.ndarray:
-    return _GRIPPER_DOWN if hand.down == _PANDA_HAND.down else np.asarray(hand.down, float)
-
-
 def gripper_down_matrix(yaw: float, hand: HandSettings = _PANDA_HAND) -> np.ndarray:
     """World orientation of a downward gripper with heading `yaw` (relative to the hand's home)."""
     c, s = np.cos(hand.home_heading + yaw), np.sin(hand.home_heading + yaw)
     rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-    return rz @ _down(hand)
+    return rz @ np.asarray(hand.down, float)
 
 
 def gripper_yaw_of_matrix(mat: np.ndarray, hand: HandSettings = _PANDA_HAND) -> float:
@@ -71,11 +66,8 @@ def gripper_yaw_of_matrix(mat: np.ndarray, hand: HandSettings = _PANDA_HAND) -> 
     """
     row = np.asarray(hand.down[0], float)
     k = int(np.argmax(np.abs(row)))
-    if row[k] < 0:
-        heading = np.arctan2(-mat[1, k], -mat[0, k])
-    else:
-        heading = np.arctan2(mat[1, k], mat[0, k])
-    return wrap_angle(heading - hand.home_heading)
+    sign = np.sign(row[k])
+    return wrap_angle(np.arctan2(sign * mat[1, k], sign * mat[0, k]) - hand.home_heading)
 
 
 def binarise_gripper(command) -> float:
