@@ -36,7 +36,7 @@ def lift():
 
 def test_satisfies_backend_protocol(lift):
     assert isinstance(lift, Backend)
-    assert set(lift.primitives) == {"reach", "grasp", "push", "push_to", "open", "atomic", "wipe"}
+    assert set(lift.primitives) == {"reach", "fit", "grasp", "push", "push_to", "open", "atomic", "wipe"}
     assert lift.observables["pos"] == 1 and lift.observables["hand_empty"] == 0
 
 

@@ -7,7 +7,7 @@ import importlib
 
 from bebop_dsl.backends.robosuite.primitives.base import PRIMITIVES, Approach, Primitive, approach_stage
 
-for _module in ("reach", "grasp", "push", "push_to", "open", "atomic", "wipe"):
+for _module in ("reach", "fit", "grasp", "push", "push_to", "open", "atomic", "wipe"):
     importlib.import_module(f"{__name__}.{_module}")
 
 __all__ = ["PRIMITIVES", "Approach", "Primitive", "approach_stage"]

@@ -34,7 +34,7 @@ class Reach(Primitive):
         held = backend.carried_entity()
         # Frozen at the start so the goal does not chase the payload's sway in the fingers.
         carry = backend.commander.eef_pos() - backend.entities.pos(held) if held else np.zeros(3)
-        yaw = backend.commander.eef_yaw()  # MAPLE's reach keeps the heading it starts with
+        start_yaw = backend.commander.eef_yaw()
         gripper = 0.0  # hold the gripper command: squeezing harder would delay the release in open
         # A ring held by its rim hangs below its centre: it crosses at carry_height.
         lift = backend.settings.carry_height if held else backend.settings.lift_height
@@ -45,15 +45,27 @@ class Reach(Primitive):
             if follow:
                 target = approach.goal = self.target(inputs)
                 self.remember_aim(inputs, target)
-            _, waypoint = approach(self._payload_pos(held))
-            backend.step(result, waypoint + carry, yaw, gripper)
+            _, waypoint = approach(self._payload_pos(held), self.turned(inputs, held))
+            backend.step(result, *self.hand_goal(inputs, held, waypoint, carry, start_yaw), gripper)
             # Tested after the step, on the fresh state, exactly as `done` tests it.
-            if np.linalg.norm(self._payload_pos(held) - target) < constants.reach_threshold:
+            if np.linalg.norm(self._payload_pos(held) - target) < constants.reach_threshold and self.turned(inputs, held):
                 result.completed = True
                 return
         # Out of steps: a carried object close enough still counts as delivered.
         result.completed = held is not None and bool(
             np.linalg.norm(backend.entities.pos(held) - target) < constants.carry_threshold)
+
+    def hand_goal(self, inputs, held, waypoint, carry, start_yaw: float):
+        """Where the hand goes this step and its heading, the payload being due at `waypoint`.
+
+        MAPLE's reach keeps the heading it starts with, so the hand-to-payload vector frozen
+        at the start (`carry`) stays valid.
+        """
+        return waypoint + carry, start_yaw
+
+    def turned(self, inputs, held) -> bool:
+        """Whether the payload faces the way the call wants (a plain reach wants nothing)."""
+        return True
 
     def done(self, inputs, calls):
         backend, constants = self.backend, self.backend.constants
