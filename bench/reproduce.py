@@ -65,7 +65,7 @@ BENCHMARK = ["lift", "pnp", "stack", "nut", "door", "cleanup", "peg", "wipe"]
 NEW_KINDS = ["lift_off_centre", "place_elsewhere", "stack_reversed", "lift_then_place"]
 CHANGED = ["door_wide", "cleanup_moved"]  # task changes for replanning with --reuse
 # other arms and scenes without an adapter of their own (the generic adapter)
-SCENES = ["lift_ur5e", "lift_iiwa", "lift_kinova3", "lift_sawyer", "nut_square", "pnp_milk", "pnp_bread",
+SCENES = ["lift_ur5e", "lift_iiwa", "lift_kinova3", "lift_sawyer", "nut_square", "nut_ur5e", "nut_iiwa", "nut_kinova3", "pnp_milk", "pnp_bread",
           "pnp_cereal", "pnp_four"]
 TASKS = BENCHMARK + NEW_KINDS + CHANGED + SCENES + [f"paper-{task}" for task in BENCHMARK]
 
