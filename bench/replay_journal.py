@@ -8,6 +8,11 @@ recorded training seeds) and compares reward, steps and success episode by episo
 
     python bench/replay_journal.py runs/bench/pnp/bebop/rep0 --evaluations 12
 
+After a change to the domain, recompile the goal file and replay against that tree:
+
+    bebop compile domains/robosuite.bdl tasks/pnp.goal -o /tmp/pnp.json
+    python bench/replay_journal.py runs/bench/pnp/bebop/rep0 --tree /tmp/pnp.json
+
 Exit status 0 when every replayed episode matches, 1 when one differs (the first
 differences are printed).
 """
@@ -38,6 +43,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("run", type=Path, help="a run folder (tree.json + journal.jsonl)")
     parser.add_argument("--evaluations", type=int, default=12, help="how many evaluations to replay")
     parser.add_argument("--episodes", type=int, default=3, help="episodes replayed per evaluation")
+    parser.add_argument("--tree", type=Path,
+                        help="play this tree instead of the run's own (the goal file recompiled on the current "
+                             "domain: does the run stand after a domain change?); its parameters must be the run's")
     args = parser.parse_args(argv)
 
     for name in ("tree.json", "journal.jsonl"):
@@ -45,6 +53,13 @@ def main(argv: list[str] | None = None) -> int:
             print(f"{args.run}: error: no {name} here (not a bebop tune run folder)", file=sys.stderr)
             return 2
     tree = json.loads((args.run / "tree.json").read_text(encoding="utf-8"))
+    if args.tree is not None:
+        recompiled = json.loads(args.tree.read_text(encoding="utf-8"))
+        names = {p["name"] for p in recompiled["parameters"]}
+        if names != {p["name"] for p in tree["parameters"]}:
+            print(f"{args.tree}: error: its parameters are not the run's", file=sys.stderr)
+            return 2
+        tree = recompiled
     journal = Journal(args.run / "journal.jsonl").read()
     header, records = journal.header, journal.evaluations
     if header["config"].get("cascaded"):

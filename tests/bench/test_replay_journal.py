@@ -1,0 +1,28 @@
+"""bench/replay_journal.py on a toy run: a run replays on its own tree, and --tree refuses a tree
+whose parameters are not the run's."""
+from __future__ import annotations
+
+import subprocess
+import sys
+
+from tests.support.paths import FIXTURES, ROOT
+
+
+def _bebop(*args):
+    return subprocess.run([sys.executable, "-m", "bebop_dsl", *args], capture_output=True, text=True, cwd=ROOT)
+
+
+def _replay(*args):
+    return subprocess.run([sys.executable, str(ROOT / "bench/replay_journal.py"), *args],
+                          capture_output=True, text=True, cwd=ROOT)
+
+
+def test_a_toy_run_replays_on_its_own_tree_and_refuses_another(tmp_path):
+    run = tmp_path / "run"
+    tuned = _bebop("tune", str(FIXTURES / "toy_lift.json"), "--out", str(run), "--budget-evals", "3", "--seed", "0")
+    assert tuned.returncode == 0, tuned.stderr
+    same = _replay(str(run), "--evaluations", "3", "--tree", str(FIXTURES / "toy_lift.json"))
+    assert same.returncode == 0, same.stdout + same.stderr
+    assert "replayed episodes identical" in same.stdout
+    other = _replay(str(run), "--tree", str(FIXTURES / "toy_two_goals.json"))
+    assert other.returncode == 2 and "its parameters are not the run's" in other.stderr
