@@ -153,10 +153,14 @@ def protocol(runs: list[dict]) -> str:
         text = "from scratch: point 0 = the domain's generic defaults"
         if any(c.get("prior") == "defaults" for c in configs):
             text += ", πBO prior there"
-        # journals from before the design setting used the uniform design
-        designs = {c.get("design", "random") for c in configs}
-        text += {frozenset({"coordinate"}): ", then a coordinate design",
-                 frozenset({"random"}): ", then a uniform design"}.get(frozenset(designs), "")
+        searches = {c.get("search", "bo") for c in configs}
+        if searches != {"bo"}:  # a peer has its own initial design: bebop's design setting is not used
+            text += ", then " + " / ".join(sorted(searches)) + "'s own search"
+        else:
+            # journals from before the design setting used the uniform design
+            designs = {c.get("design", "random") for c in configs}
+            text += {frozenset({"coordinate"}): ", then a coordinate design",
+                     frozenset({"random"}): ", then a uniform design"}.get(frozenset(designs), "")
         first_stage = 0
     elif starts == {"defaults"}:
         text = "cascaded; each stage's point 0 = earlier best + defaults" if cascaded else "defaults at point 0"
