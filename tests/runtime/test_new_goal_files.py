@@ -10,7 +10,7 @@ pytestmark = pytest.mark.sim
 
 # goal file -> whether the defaults succeed on seed 1337 (bebop run, docs/backend.md), None: not asserted
 GOALS = {
-    "lift_ur5e": True, "lift_iiwa": True, "lift_kinova3": True, "lift_sawyer": False,
+    "lift_ur5e": True, "lift_iiwa": True, "lift_kinova3": True, "lift_sawyer": True,
     "pnp_milk": True, "pnp_bread": True, "pnp_cereal": True, "nut_square": None, "pnp_four": None,
 }
 
