@@ -54,8 +54,18 @@ def main(argv: list[str] | None = None) -> int:
             return 2
     tree = json.loads((args.run / "tree.json").read_text(encoding="utf-8"))
     if args.tree is not None:
-        recompiled = json.loads(args.tree.read_text(encoding="utf-8"))
-        names = {p["name"] for p in recompiled["parameters"]}
+        try:
+            recompiled = json.loads(args.tree.read_text(encoding="utf-8"))
+            names = {p["name"] for p in recompiled["parameters"]}
+        except OSError as exc:
+            print(f"{args.tree}: error: cannot read it ({exc.strerror})", file=sys.stderr)
+            return 2
+        except json.JSONDecodeError as exc:
+            print(f"{args.tree}:{exc.lineno}:{exc.colno}: error: not JSON: {exc.msg}", file=sys.stderr)
+            return 2
+        except (KeyError, TypeError):
+            print(f"{args.tree}: error: not a compiled tree (no parameter list; bebop compile writes one)", file=sys.stderr)
+            return 2
         if names != {p["name"] for p in tree["parameters"]}:
             print(f"{args.tree}: error: its parameters are not the run's", file=sys.stderr)
             return 2

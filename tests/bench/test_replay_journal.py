@@ -26,3 +26,12 @@ def test_a_toy_run_replays_on_its_own_tree_and_refuses_another(tmp_path):
     assert "replayed episodes identical" in same.stdout
     other = _replay(str(run), "--tree", str(FIXTURES / "toy_two_goals.json"))
     assert other.returncode == 2 and "its parameters are not the run's" in other.stderr
+
+
+def test_a_bad_tree_file_is_a_clear_error(tmp_path):
+    run = tmp_path / "run"
+    assert _bebop("tune", str(FIXTURES / "toy_lift.json"), "--out", str(run), "--budget-evals", "1").returncode == 0
+    broken = tmp_path / "broken.json"
+    broken.write_text('{"parameters": [', encoding="utf-8")
+    result = _replay(str(run), "--tree", str(broken))
+    assert result.returncode == 2 and f"{broken}:1:" in result.stderr and "Traceback" not in result.stderr
