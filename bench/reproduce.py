@@ -12,7 +12,7 @@ once (one simulator process each; use at most the number of cores).
 Tasks: the shipped goal files (tasks/<task>.goal on domains/robosuite.bdl: bounds only, success
 and reward from the goals) and the paper's (`paper-<task>`: tasks/paper/<task>.goal on
 domains/robosuite-paper.bdl, hand-found defaults, the environment's success test and reward).
-The shipped ones: the eight benchmark scenes, four new kinds, two task changes for --reuse, and
+The shipped ones: the eight benchmark scenes, four new kinds, five task changes for --reuse, and
 other arms and scenes without an adapter (lift_ur5e, nut_square, pnp_milk, ...).
 
 Methods: bebop (the paper's settings: design point 0 is the tree's defaults, then a 10·D uniform
@@ -63,7 +63,7 @@ METHODS = {
 }
 BENCHMARK = ["lift", "pnp", "stack", "nut", "door", "cleanup", "peg", "wipe"]
 NEW_KINDS = ["lift_off_centre", "place_elsewhere", "stack_reversed", "lift_then_place"]
-CHANGED = ["door_wide", "cleanup_moved"]  # task changes for replanning with --reuse
+CHANGED = ["door_wide", "cleanup_moved", "nut_table_left", "nut_table_far", "nut_table_high"]  # task changes for --reuse
 # other arms and scenes without an adapter of their own (the generic adapter)
 SCENES = ["lift_ur5e", "lift_iiwa", "lift_kinova3", "lift_sawyer", "nut_square", "nut_ur5e", "nut_iiwa", "nut_kinova3", "pnp_milk", "pnp_bread",
           "pnp_cereal", "pnp_four"]
