@@ -78,19 +78,31 @@ class CoordinateDesign:
     defaults aim at the planned target — the few parameters that are not are found along their
     own axis in 4·D + 1 evaluations, where a uniform design of 10·D rarely puts the other
     parameters near their defaults at the same time. Past its end it draws uniform points.
+
+    With a ``prior`` (values ``bebop compile --reuse`` carried from a tuned tree) the screen is
+    local: point 0 is the prior means, and a numeric dimension with a prior moves to its mean
+    −1, +1, −2 and +2 prior stds (clipped to its range) instead of across the range. A carried
+    solution is nearly right for the changed task; sweeping its values to the ends of their
+    boxes spends the design on points its neighbourhood already rules out.
     """
 
     FRACTIONS = (0.0, 1.0, 0.25, 0.75)
+    PRIOR_STEPS = (-1.0, 1.0, -2.0, 2.0)  # in prior stds, one round per entry as FRACTIONS
 
-    def __init__(self, space: SearchSpace):
+    def __init__(self, space: SearchSpace, prior: GaussianPrior | None = None):
         self.space = space
-        start = space.to_unit(space.defaults())
-        self.points = [space.defaults()]
-        seen = {space.to_unit(self.points[0]).tobytes()}
-        for fraction in self.FRACTIONS:
+        means = prior.means if prior is not None else {}
+        self.points = [{**space.defaults(), **means}]
+        start = space.to_unit(self.points[0])
+        seen = {start.tobytes()}
+        for fraction, step in zip(self.FRACTIONS, self.PRIOR_STEPS):
             for j, dim in enumerate(space.dims):
                 u = start.copy()
-                u[j] = fraction
+                if dim.name in means and not dim.categorical and dim.width > 0:
+                    value = float(means[dim.name]) + step * dim.prior_std
+                    u[j] = dim.to_unit(float(np.clip(value, dim.low, dim.high)))
+                else:
+                    u[j] = fraction
                 u = np.array([d.quantize(np.array([v]))[0] for d, v in zip(space.dims, u)])
                 if u.tobytes() not in seen:
                     seen.add(u.tobytes())

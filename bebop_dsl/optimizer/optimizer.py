@@ -75,7 +75,8 @@ class Optimizer:
         ``"random"`` (every design point uniform).
     design:
         ``"random"`` (the paper's: uniform points, or prior-shaped ones with priors) or
-        ``"coordinate"`` (the defaults, then one dimension at a time across its range:
+        ``"coordinate"`` (the defaults, then one dimension at a time across its range, or with
+        priors to ±1 and ±2 prior stds around their means:
         :class:`~.initial_design.CoordinateDesign`; ``n_initial`` then defaults to its size; with
         ``design_start="random"`` there are no defaults to start from, and the design is uniform).
     priors:
@@ -112,20 +113,21 @@ class Optimizer:
         self.search = search
         self.uncertainty = uncertainty
         self.design = design
+        self.priors = dict(priors) if priors else None
+        self._prior = GaussianPrior(space, self.priors) if self.priors else None
         # a coordinate design is built around the defaults: without them (design_start random) the design is uniform
-        coordinate = CoordinateDesign(space) if design == "coordinate" and design_start == "defaults" else None
+        coordinate = (CoordinateDesign(space, self._prior) if design == "coordinate" and design_start == "defaults"
+                      else None)
         if n_initial is not None:
             self.n_initial = int(n_initial)
         else:
             self.n_initial = len(coordinate) if coordinate is not None else default_n_initial(space)
-        self.priors = dict(priors) if priors else None
         self.prior_beta = float(prior_beta)
         self.n_trees = int(n_trees)
         self.xi = float(xi)
         self.lie = lie
         self.design_start = design_start
 
-        self._prior = GaussianPrior(space, self.priors) if self.priors else None
         self._design = coordinate or RandomDesign(space, self._prior, start=design_start)
         # Random search: the uniform design, never ending (its point 0 as the design's).
         self._random = RandomDesign(space, None, start=design_start)

@@ -236,3 +236,20 @@ def test_the_coordinate_design_moves_one_parameter_at_a_time_from_the_defaults()
         assert sum(p[k] != defaults[k] for k in p) == 1  # one parameter moved
     assert {p["x"] for p in points} == {-1.0, -0.5, 0.0, 0.5, 1.0} and {p["n"] for p in points} == {1, 2, 4, 5}
     assert opt.n_initial == len(points) == 11  # y's and n's quarter points are their defaults: listed once
+
+
+def test_with_priors_the_coordinate_design_screens_around_the_prior_means():
+    """Values carried by `compile --reuse` are nearly right for the changed task: the design
+    moves each one by ±1 and ±2 prior stds (clipped to its range), not to the ends of its box;
+    a dimension without a prior still crosses its range."""
+    from bebop_dsl.optimizer import Optimizer, Real, SearchSpace
+
+    space = SearchSpace([Real("x", -1, 1, default=0.5, std=0.1), Real("y", 0, 2, default=0.5)])
+    opt = Optimizer(space, seed=0, design="coordinate", priors={"x": 0.5})
+    points = [opt.suggest() for _ in range(opt.n_initial)]
+    assert points[0] == {"x": 0.5, "y": 0.5}
+    assert sorted(round(p["x"], 9) for p in points if p["y"] == 0.5) == [0.3, 0.4, 0.5, 0.6, 0.7]
+    assert {p["y"] for p in points if p["x"] == 0.5} == {0.0, 0.5, 1.5, 2.0}
+    assert opt.n_initial == len(points) == 8  # y's quarter point is its default: listed once
+    clipped = Optimizer(space, seed=0, design="coordinate", priors={"x": 0.95})
+    assert max(clipped.suggest()["x"] for _ in range(clipped.n_initial)) == 1.0
