@@ -25,7 +25,9 @@ the same evaluation strategy), and the reward ablation uniform-env-reward / unif
 bebop-prior (a πBO prior at the tree's defaults), bebop-small (a 10-point initial design),
 bebop-prior-small (both) and bebop-coordinate (a one-parameter-at-a-time design around the
 defaults); and the peers optuna-tpe, smac and cmaes (`pip install -e ".[peers]"`),
-each through the same tuner, evaluation, seeds and budget.
+each through the same tuner, evaluation, seeds and budget; parallel evaluation
+bebop-scratch-pe2/-pe4 (--parallel-evals N), bebop-scratch-w2/-w4 (N episode workers) and
+bebop-scratch-ray-pe2/-pe4 (parallel evaluation on Ray actors).
 """
 from __future__ import annotations
 
@@ -54,6 +56,10 @@ METHODS = {
     "bebop-small": ["--n-initial", "10", "--design", "random"],
     "bebop-coordinate": ["--design", "coordinate"],
     "bebop-reuse": [],  # bebop-scratch on a tree compiled with --reuse (see --reuse)
+    # parallel evaluation (bebop-scratch's search): N parameter sets at once vs N episode workers
+    **{f"bebop-scratch-pe{n}": ["--parallel-evals", str(n)] for n in (2, 4)},
+    **{f"bebop-scratch-w{n}": ["--workers", str(n)] for n in (2, 4)},
+    **{f"bebop-scratch-ray-pe{n}": ["--executor", "ray", "--parallel-evals", str(n)] for n in (2, 4)},
     # peers through the same tuner (pip install -e ".[peers]")
     "optuna-tpe": ["--search", "optuna-tpe"],
     "smac": ["--search", "smac"],
@@ -154,7 +160,7 @@ def main() -> int:
     for item in methods:
         if item not in METHODS:
             parser.error(f"unknown method {item!r} (known: {', '.join(METHODS)})")
-    if "bebop-scratch" in methods:
+    if any(m.startswith("bebop-scratch") for m in methods):
         for task in tasks:
             priors = sets_priors(sources(task)[1])
             if task.startswith("paper-") or priors:

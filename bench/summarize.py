@@ -62,6 +62,13 @@ SNAPSHOTS: dict[tuple[str, str], tuple[str, str, bool]] = {
     ("peg", "bebop"): ("bebop", "0007ff6", False),
     ("peg", "bebop-uniform-session5"): ("bebop-uniform", "1661e46", False),
     ("wipe", "bebop"): ("bebop", "6a11ed6", False),
+    # replanning (2026-12-20): scratch and the full-range-design reuse on e1c2b2c, reuse on b92ac97
+    **{(task, "bebop-scratch"): ("bebop-scratch", "e1c2b2c", False)
+       for task in ("nut_table_left", "nut_table_far", "nut_table_high")},
+    **{(task, "bebop-reuse-wide"): ("bebop-reuse, full-range design", "e1c2b2c", False)
+       for task in ("nut_table_left", "nut_table_far", "nut_table_high")},
+    **{(task, "bebop-reuse"): ("bebop-reuse", "b92ac97", False)
+       for task in ("nut_table_left", "nut_table_far", "nut_table_high")},
 }
 
 LEGEND = (
@@ -99,6 +106,7 @@ def load_runs(runs: Path) -> dict[tuple[str, str], list[dict]]:
         table.setdefault((task, folder), []).append(
             {"rep": run_dir.name, "summary": summary, "curve": curve, "budget": config.get("budget_steps"),
              "config": _journal_config(run_dir, config), "success": tree.get("success", "env"),
+             "reused": any(p.get("prior") for p in tree.get("parameters", [])),
              "task_file": (tree.get("sources") or {}).get("task", "")})
     return table
 
@@ -148,7 +156,11 @@ def protocol(runs: list[dict]) -> str:
     starts = {c.get("design_start", "random") for c in configs}
     cascaded = any(c.get("cascaded") for c in configs)
     generic = all(_reads_no_prior(r["task_file"]) for r in runs)
-    if starts == {"defaults"} and generic:
+    if all(r.get("reused") for r in runs) and starts == {"defaults"} and generic:
+        # compile --reuse: a tuned run of the old task gave the defaults and priors, the goal file bounds only
+        text = "replanned: point 0 = the values compile --reuse carried from a tuned run of the old task"
+        first_stage = 0
+    elif starts == {"defaults"} and generic:
         # the goal file sets bounds only: point 0 is the domain's generic defaults (aimed at the goal)
         text = "from scratch: point 0 = the domain's generic defaults"
         if any(c.get("prior") == "defaults" for c in configs):
