@@ -28,7 +28,7 @@ import yaml
 ROOT = Path(__file__).resolve().parent.parent
 BEGIN, END = "<!-- reproduce:begin -->", "<!-- reproduce:end -->"
 EARLIER_BEGIN, EARLIER_END = "<!-- reproduce-earlier:begin -->", "<!-- reproduce-earlier:end -->"
-TASK_ORDER = ["lift", "pnp", "stack", "nut", "door", "cleanup", "peg", "wipe"]
+TASK_ORDER = ["lift", "pnp", "stack", "nut", "door", "cleanup", "peg", "wipe", "nut_table_left", "nut_table_far", "nut_table_high"]
 
 # Which code each run folder measured. Every run ran from a frozen snapshot of main (`git worktree
 # add --detach`), whose commit reproduce.py does not record, so it is listed here. Older runs were
