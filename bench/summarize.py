@@ -32,43 +32,41 @@ TASK_ORDER = ["lift", "pnp", "stack", "nut", "door", "cleanup", "peg", "wipe", "
 
 # Which code each run folder measured. Every run ran from a frozen snapshot of main (`git worktree
 # add --detach`), whose commit reproduce.py does not record, so it is listed here. Older runs were
-# kept in renamed folders (so that reproduce.py would not skip the task); the table names every
+# kept in folders renamed <method>-<commit> (so that reproduce.py would not skip the task); the table names every
 # row by method@commit, never by its folder. "earlier" marks rows that newer rows of the same task
 # and method replace: they go to the "Earlier results" appendix. Add an entry for a new folder.
 # (task, folder): (method, snapshot commit, earlier); oldest first within a task and method.
 SNAPSHOTS: dict[tuple[str, str], tuple[str, str, bool]] = {
     ("lift", "bebop"): ("bebop", "0007ff6", False),
     ("lift", "trees-std"): ("trees-std", "0007ff6", False),
-    ("pnp", "bebop-session4"): ("bebop", "e4d5e02", True),
+    ("pnp", "bebop-e4d5e02"): ("bebop", "e4d5e02", True),
     ("pnp", "bebop"): ("bebop", "8e1ab7a", False),
-    ("pnp", "trees-std-session4"): ("trees-std", "e4d5e02", True),
+    ("pnp", "trees-std-e4d5e02"): ("trees-std", "e4d5e02", True),
     ("pnp", "trees-std"): ("trees-std", "8e1ab7a", False),
-    ("stack", "bebop-session3"): ("bebop", "f84424e", True),
+    ("stack", "bebop-f84424e"): ("bebop", "f84424e", True),
     ("stack", "bebop"): ("bebop", "08b7b7f", False),
     ("stack", "bebop-cascaded"): ("bebop-cascaded", "8e1ab7a", False),
     ("nut", "bebop"): ("bebop", "0007ff6", False),
-    ("nut", "bebop-cascaded-session4"): ("bebop-cascaded", "9b6b4ff", False),
-    ("nut", "bebop-uniform-session5"): ("bebop-uniform", "1661e46", False),
-    ("door", "bebop-session3"): ("bebop", "f84424e", True),
-    ("door", "bebop-session5"): ("bebop", "1c76864", True),
-    ("door", "bebop-session6"): ("bebop", "8e1ab7a", True),
+    ("nut", "bebop-cascaded-9b6b4ff"): ("bebop-cascaded", "9b6b4ff", False),
+    ("nut", "bebop-uniform-1661e46"): ("bebop-uniform", "1661e46", False),
+    ("door", "bebop-f84424e"): ("bebop", "f84424e", True),
+    ("door", "bebop-1c76864"): ("bebop", "1c76864", True),
+    ("door", "bebop-8e1ab7a"): ("bebop", "8e1ab7a", True),
     ("door", "bebop"): ("bebop", "e43edef", False),
-    ("door", "bebop-cascaded-session4"): ("bebop-cascaded", "e4d5e02", False),
-    ("cleanup", "bebop-session5"): ("bebop", "1661e46", True),
-    ("cleanup", "bebop-session6"): ("bebop", "9d59023", True),
-    ("cleanup", "bebop-session7"): ("bebop", "dd37057", True),
+    ("door", "bebop-cascaded-e4d5e02"): ("bebop-cascaded", "e4d5e02", False),
+    ("cleanup", "bebop-1661e46"): ("bebop", "1661e46", True),
+    ("cleanup", "bebop-9d59023"): ("bebop", "9d59023", True),
+    ("cleanup", "bebop-dd37057"): ("bebop", "dd37057", True),
     ("cleanup", "bebop"): ("bebop", "08b7b7f", False),
     ("cleanup", "bebop-uniform"): ("bebop-uniform", "08b7b7f", False),
     ("peg", "bebop"): ("bebop", "0007ff6", False),
-    ("peg", "bebop-uniform-session5"): ("bebop-uniform", "1661e46", False),
+    ("peg", "bebop-uniform-1661e46"): ("bebop-uniform", "1661e46", False),
     ("wipe", "bebop"): ("bebop", "6a11ed6", False),
     # replanning (2026-12-20): scratch and the full-range-design reuse on e1c2b2c, reuse on b92ac97
-    **{(task, "bebop-scratch"): ("bebop-scratch", "e1c2b2c", False)
-       for task in ("nut_table_left", "nut_table_far", "nut_table_high")},
-    **{(task, "bebop-reuse-wide"): ("bebop-reuse, full-range design", "e1c2b2c", False)
-       for task in ("nut_table_left", "nut_table_far", "nut_table_high")},
-    **{(task, "bebop-reuse"): ("bebop-reuse", "b92ac97", False)
-       for task in ("nut_table_left", "nut_table_far", "nut_table_high")},
+    **{(task, folder): snapshot for task in ("nut_table_left", "nut_table_far", "nut_table_high")
+       for folder, snapshot in {"bebop-scratch": ("bebop-scratch", "e1c2b2c", False),
+                                "bebop-reuse-wide": ("bebop-reuse, full-range design", "e1c2b2c", False),
+                                "bebop-reuse": ("bebop-reuse", "b92ac97", False)}.items()},
 }
 
 LEGEND = (
@@ -156,7 +154,7 @@ def protocol(runs: list[dict]) -> str:
     starts = {c.get("design_start", "random") for c in configs}
     cascaded = any(c.get("cascaded") for c in configs)
     generic = all(_reads_no_prior(r["task_file"]) for r in runs)
-    if all(r.get("reused") for r in runs) and starts == {"defaults"} and generic:
+    if all(r["reused"] for r in runs) and starts == {"defaults"} and generic:
         # compile --reuse: a tuned run of the old task gave the defaults and priors, the goal file bounds only
         text = "replanned: point 0 = the values compile --reuse carried from a tuned run of the old task"
         first_stage = 0
