@@ -15,7 +15,7 @@ import time
 import mujoco
 import numpy as np
 
-from bebop_dsl.backends.protocol import PrimitiveResult
+from bebop_dsl.backends.protocol import BackendConfigError, PrimitiveResult
 from bebop_dsl.backends.robosuite.adapters import known_adapters
 from bebop_dsl.backends.robosuite.config import BackendSettings, entity_properties, parse_env, parse_objects
 from bebop_dsl.backends.robosuite.constants import PrimitiveConstants
@@ -87,6 +87,7 @@ class RobosuiteBackend:
         self.constants = PrimitiveConstants()
         self.gripper = self.settings.gripper
         self.env = make_env(self.adapter, offscreen=render)
+        self._place_declared_bodies()
         self.env.reset()
         self.entities = Entities(self.env, self.adapter)
         self.commander = ArmCommander(self.env, self.settings)
@@ -95,6 +96,26 @@ class RobosuiteBackend:
         self.last_aims: dict[str, tuple] = {}  # primitive -> (its call's aim key, the goal that call aimed at)
         self.on_step = None
         self._stop = None  # the running call's stop(), see run_primitive
+
+    def _place_declared_bodies(self) -> None:
+        """Put each body a goal file gives a `position` there (once: soft resets keep the model).
+
+        Only a body of the scene that nothing moves can be placed (a peg, a bin: no joint, a
+        child of the world); an object a reset puts down has its place drawn by the scene.
+        """
+        placed = {e: entity.position for e, entity in self.adapter.entities.items() if entity.position is not None}
+        if not placed:
+            return
+        refs, model = self.adapter.locate(self.env), self.env.sim.model._model
+        for entity, position in placed.items():
+            body = refs[entity].body
+            if body is None or int(model.body_jntnum[body]) or int(model.body_parentid[body]) != 0:
+                obj = next(o for o, e in self.bindings.items() if e == entity)
+                raise BackendConfigError(
+                    f"{entity} cannot be given a position: only a body of the scene that does not move "
+                    "(a peg, a bin) can be placed", f"objects.{obj}.properties.position")
+            model.body_pos[body] = position
+        self.env.sim.forward()
 
     def render_frame(self, width: int = 480, height: int = 360, camera: str = "frontview"):
         """An RGB image of the scene now (needs render=True: an offscreen OpenGL context)."""

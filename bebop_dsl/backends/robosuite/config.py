@@ -242,7 +242,7 @@ def parse_objects(objects: dict, settings: BackendSettings) -> dict[str, str]:
 
 
 # What a goal file may declare of an entity (`object o = e with symmetry = 0`), and how it is checked.
-ENTITY_PROPERTIES = ("symmetry", "grasp_point", "grasp_yaw", "fixture")
+ENTITY_PROPERTIES = ("symmetry", "grasp_point", "grasp_yaw", "fixture", "position")
 
 
 def entity_properties(spec: dict, entity: Entity, key: str) -> Entity:
@@ -266,7 +266,7 @@ def entity_properties(spec: dict, entity: Entity, key: str) -> Entity:
                 raise BackendConfigError("symmetry must be a whole number >= 0 (4: a quarter turn, 2: a half turn, "
                                          f"1: none, 0: round), got {value!r}", f"{key}.properties.{prop}")
             changes[prop] = int(value)
-        elif prop == "grasp_point":
+        elif prop in ("grasp_point", "position"):
             changes[prop] = tuple(float(v) for v in _vec3(value, f"{key}.properties.{prop}"))
         elif prop == "grasp_yaw":
             changes[prop] = _number(value, f"{key}.properties.{prop}")

@@ -29,7 +29,7 @@ def test_a_completed_fit_leaves_the_square_nut_at_the_pegs_heading():
     tree = compile_files(str(ROOT / "domains/robosuite.bdl"), str(ROOT / "tasks/nut_square.goal"))
     policy = Policy(tree)
     assert not policy.values.assign("fit[0].adjust", (0.0, 0.0, 0.2))
-    backend, misalignments = policy.backend, []
+    backend, misalignments, offsets = policy.backend, [], []
     run_primitive = backend.run_primitive
 
     def recording(name, inputs, *args, **kwargs):
@@ -37,6 +37,7 @@ def test_a_completed_fit_leaves_the_square_nut_at_the_pegs_heading():
         if name == "fit" and result.completed:
             off = backend.entities.yaw(backend.entity("nut")) - backend.yaw("peg")
             misalignments.append(abs((off + np.pi / 4) % (np.pi / 2) - np.pi / 4))
+            offsets.append(np.linalg.norm((backend.entities.pos(backend.entity("nut")) - result.target)[:2]))
         return result
 
     backend.run_primitive = recording
@@ -50,3 +51,6 @@ def test_a_completed_fit_leaves_the_square_nut_at_the_pegs_heading():
         policy.close()
     assert np.ptp(starts) > 0.1  # the nut's heading differs between the episodes
     assert misalignments and max(misalignments) < 0.1, misalignments
+    # and over the peg: the fit aligns the nut itself, not only the hand (before it did, a nut that
+    # swung in the fingers was let go up to 2 cm off the peg's axis)
+    assert max(offsets) < 0.005, offsets

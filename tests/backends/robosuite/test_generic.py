@@ -82,6 +82,27 @@ def test_a_goal_file_declares_what_discovery_cannot_tell(tmp_path):
     assert f"{bad}:4:35: error: unknown entity property 'symetry' (did you mean 'symmetry'?)" in result.output
 
 
+def test_a_goal_file_moves_a_fixed_body_of_the_scene_and_only_such_a_body():
+    """`position` rearranges the scene (nut_square.goal brings the peg within the arm's reach)."""
+    from bebop_dsl.backends.robosuite.backend import RobosuiteBackend
+
+    objects = {"nut": {"binding": "square_nut", "tags": []},
+               "peg": {"binding": "peg1", "tags": [], "properties": {"position": [0.05, 0.1, 0.85]}}}
+    backend = RobosuiteBackend({"name": "NutAssemblySquare", "horizon": 20}, objects)
+    try:
+        for seed in (1, 2):  # soft resets keep the moved body where it was put
+            backend.reset(seed)
+            np.testing.assert_allclose(backend.pos("peg"), [0.05, 0.1, 0.85], atol=1e-9)
+            peg = backend.env.sim.model.body_name2id("peg1")
+            np.testing.assert_allclose(backend.env.sim.data.body_xpos[peg], [0.05, 0.1, 0.85], atol=1e-9)
+    finally:
+        backend.close()
+    objects["nut"]["properties"] = {"position": [0.0, 0.1, 0.85]}  # a nut the reset puts down
+    with pytest.raises(BackendConfigError, match="square_nut cannot be given a position") as err:
+        RobosuiteBackend({"name": "NutAssemblySquare", "horizon": 20}, objects)
+    assert err.value.key == "objects.nut.properties.position"
+
+
 def test_the_square_nut_is_grasped_by_its_handle_at_its_measured_yaw():
     from bebop_dsl.backends.robosuite.backend import RobosuiteBackend
 

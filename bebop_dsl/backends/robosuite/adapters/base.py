@@ -96,6 +96,10 @@ class Entity:
     grasp_yaw : float
         Added to every grasp's yaw (rad): the heading, relative to the entity's, at which the
         fingers close across the grasp point (the square nut's handle); bench/grasp_points.py --yaws.
+    position : tuple or None
+        Where the entity's body is put in the world when the scene is made (world metres), for a
+        body of the scene that does not move (a peg, a bin): a goal file's rearrangement of the
+        scene. None: where the scene has it.
     """
 
     symmetry: int = 1
@@ -103,6 +107,7 @@ class Entity:
     hooked: bool = False
     grasp_point: tuple = (0.0, 0.0, 0.0)
     grasp_yaw: float = 0.0
+    position: tuple | None = None
 
 
 @dataclass(frozen=True)

@@ -6,6 +6,8 @@ from bebop_dsl.backends.robosuite.primitives.reach import Reach
 
 
 MAX_TURN = np.pi / 2  # rad: a longer turn with a payload in hand takes a whole call and drives the wrist to its limit
+ALIGN_TOLERANCE = 0.004  # m in xy: robosuite's square nut leaves 6.7 mm around its peg
+ALIGN_STILL_STEPS = 2  # a payload swinging in the fingers passes through the tolerance: it must stay in
 
 
 def _rotate_xy(vector: np.ndarray, angle: float) -> np.ndarray:
@@ -21,15 +23,45 @@ class Fit(Reach):
     the plain reach keeps whatever heading the grasp left it at. Of the headings the frame's
     symmetry makes equivalent (four for a square peg), the call turns to the one that leaves
     the hand nearest the arm's base: held by its handle, a nut turned the other way would put
-    the hand out of reach. A round frame asks for no turn, and the call is then a plain reach.
+    the hand out of reach. A round frame asks for no turn.
+
+    Arrived as a reach arrives (within 2 cm), the call then aligns the payload over its target:
+    the reach's hand-to-payload vector is frozen at its start, and a nut that swung or slid in
+    the fingers ends 1-2 cm off, which a keyed fit does not forgive. It moves the hand in xy by
+    the payload's own error until the payload stays within ALIGN_TOLERANCE (typically 3 to 8
+    steps), hence a longer step limit than the reach's.
     """
 
     name = "fit"
     inputs = ("frame", "offset", "yaw")
+    step_limit = 30
 
     def run(self, inputs, limit, result):
-        self._heading_goal = self.heading_goal(inputs, self.backend.carried_entity())
+        held = self.backend.carried_entity()
+        self._heading_goal = self.heading_goal(inputs, held)
         super().run(inputs, limit, result)
+        if result.completed and held is not None and self.backend.carried_entity() == held:
+            self.align(inputs, held, limit, result)
+
+    def align(self, inputs, held, limit, result) -> bool:
+        """Move the hand in xy, at its height, until the held payload stays over the target.
+
+        Returns whether it did within `limit` (the call's completion is the reach's either way:
+        the payload is within the reach threshold).
+        """
+        backend = self.backend
+        height = backend.commander.eef_pos()[2]
+        inside = 0
+        while result.steps < limit:
+            error = (backend.entities.pos(held) - self.target(inputs))[:2]
+            inside = inside + 1 if np.linalg.norm(error) < ALIGN_TOLERANCE else 0
+            if inside >= ALIGN_STILL_STEPS:
+                return True
+            goal = backend.commander.eef_pos().copy()
+            goal[:2] -= error
+            goal[2] = height
+            backend.step(result, goal, backend.commander.eef_yaw() + self.turn_error(held), 0.0)
+        return False
 
     def heading_goal(self, inputs, held) -> float | None:
         """The world heading the held object should end at (None: no turn asked)."""
