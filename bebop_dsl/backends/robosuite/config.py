@@ -118,26 +118,29 @@ def parse_env(env: dict) -> BackendSettings:
         raise BackendConfigError(
             f"{name} on robosuite 1.5.2 takes no table_offset (its table is fixed)", "env.table_offset")
     robot, gripper, hand = parse_robot(env, adapter)
-    bounds = _box(env.get("bounds", d.bounds), "env.bounds")
-    lift_height = _number(env.get("lift_height", d.lift_height), "env.lift_height")
+    table_offset = (_vec3(env["table_offset"], "env.table_offset") if "table_offset" in env
+                    else (None if d.table_offset is None else np.asarray(d.table_offset, float)))
+    # The default boxes and heights are the table's: a table moved by table_offset takes them along.
+    shift = np.zeros(3) if table_offset is None else table_offset - np.asarray(d.table_offset, float)
+    bounds = _box(env["bounds"], "env.bounds") if "bounds" in env else np.asarray(d.bounds, float) + shift
+    lift_height = _number(env.get("lift_height", d.lift_height + shift[2]), "env.lift_height")
     carry_height = _number(env.get("carry_height", lift_height), "env.carry_height")
     return BackendSettings(
         name=name,
         horizon=_positive(env.get("horizon", d.horizon), "env.horizon", int),
         control_freq=_positive(env.get("control_freq", 10), "env.control_freq"),
-        origin=_vec3(env.get("origin", d.origin), "env.origin"),
+        origin=_vec3(env["origin"], "env.origin") if "origin" in env else np.asarray(d.origin, float) + shift,
         bounds=bounds,
         grasp_bounds=_box(env["grasp_bounds"], "env.grasp_bounds") if "grasp_bounds" in env
-        else (bounds if "bounds" in env else np.asarray(d.grasp_bounds, float)),
+        else (bounds if "bounds" in env else np.asarray(d.grasp_bounds, float) + shift),
         push_bounds=_box(env["push_bounds"], "env.push_bounds") if "push_bounds" in env
-        else (bounds if "bounds" in env else np.asarray(d.push_bounds, float)),
-        position_limits=np.asarray(d.position_limits, float),
+        else (bounds if "bounds" in env else np.asarray(d.push_bounds, float) + shift),
+        position_limits=np.asarray(d.position_limits, float) + shift,
         lift_height=lift_height,
         carry_height=carry_height,
         controller=controller,
         reward_scale=_positive(env.get("reward_scale", 5.0), "env.reward_scale"),
-        table_offset=(_vec3(env["table_offset"], "env.table_offset") if "table_offset" in env
-                      else (None if d.table_offset is None else np.asarray(d.table_offset, float))),
+        table_offset=table_offset,
         adapter=adapter,
         robot=robot,
         gripper=gripper,
