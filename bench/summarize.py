@@ -63,10 +63,20 @@ SNAPSHOTS: dict[tuple[str, str], tuple[str, str, bool]] = {
     ("peg", "bebop-uniform-1661e46"): ("bebop-uniform", "1661e46", False),
     ("wipe", "bebop"): ("bebop", "6a11ed6", False),
     # replanning (2026-12-20): scratch and the full-range-design reuse on e1c2b2c, reuse on b92ac97
-    **{(task, folder): snapshot for task in ("nut_table_left", "nut_table_far", "nut_table_high")
+    **{(task, folder): snapshot for task in ("nut_table_left", "nut_table_far")
        for folder, snapshot in {"bebop-scratch": ("bebop-scratch", "e1c2b2c", False),
                                 "bebop-reuse-wide": ("bebop-reuse, full-range design", "e1c2b2c", False),
                                 "bebop-reuse": ("bebop-reuse", "b92ac97", False)}.items()},
+    ("nut_table_left", "bebop-reuse-bbef313"): ("bebop-reuse", "bbef313", False),
+    ("nut_table_far", "bebop-reuse-bbef313"): ("bebop-reuse", "bbef313", False),
+    # nut_table_high as first written (carry_height 1.0: the ring crossed 3 cm lower over the peg), then
+    # fixed in e9e8eed, where the reach box still kept its height (fixed in bbef313)
+    ("nut_table_high", "bebop-scratch-carry100"): ("bebop-scratch, goal file with carry_height 1.0", "e1c2b2c", False),
+    ("nut_table_high", "bebop-reuse-carry100"): ("bebop-reuse, goal file with carry_height 1.0", "b92ac97", False),
+    ("nut_table_high", "bebop-scratch-e9e8eed"): ("bebop-scratch, boxes not moved with the table", "e9e8eed", False),
+    ("nut_table_high", "bebop-reuse-e9e8eed"): ("bebop-reuse, boxes not moved with the table", "e9e8eed", False),
+    ("nut_table_high", "bebop-scratch"): ("bebop-scratch", "bbef313", False),
+    ("nut_table_high", "bebop-reuse"): ("bebop-reuse", "bbef313", False),
 }
 
 LEGEND = (
