@@ -67,6 +67,8 @@ SNAPSHOTS: dict[tuple[str, str], tuple[str, str, bool]] = {
        for folder, snapshot in {"bebop-scratch": ("bebop-scratch", "e1c2b2c", False),
                                 "bebop-reuse-wide": ("bebop-reuse, full-range design", "e1c2b2c", False),
                                 "bebop-reuse": ("bebop-reuse", "b92ac97", False)}.items()},
+    ("nut_table_left", "bebop-reuse-bbef313"): ("bebop-reuse", "bbef313", False),
+    ("nut_table_far", "bebop-reuse-bbef313"): ("bebop-reuse", "bbef313", False),
     # nut_table_high as first written (carry_height 1.0: the ring crossed 3 cm lower over the peg), then
     # fixed in e9e8eed, where the reach box still kept its height (fixed in bbef313)
     ("nut_table_high", "bebop-scratch-carry100"): ("bebop-scratch, goal file with carry_height 1.0", "e1c2b2c", False),
