@@ -270,6 +270,10 @@ def entity_properties(spec: dict, entity: Entity, key: str) -> Entity:
                                          f"1: none, 0: round), got {value!r}", f"{key}.properties.{prop}")
             changes[prop] = int(value)
         elif prop in ("grasp_point", "position"):
+            if prop == "position" and not entity.fixture:
+                raise BackendConfigError("only a fixture (a body of the scene nothing moves: a peg, a bin) can be "
+                                         "given a position; this entity is put down by the scene's reset",
+                                         f"{key}.properties.{prop}")
             changes[prop] = tuple(float(v) for v in _vec3(value, f"{key}.properties.{prop}"))
         elif prop == "grasp_yaw":
             changes[prop] = _number(value, f"{key}.properties.{prop}")

@@ -85,6 +85,7 @@ def test_a_goal_file_declares_what_discovery_cannot_tell(tmp_path):
 def test_a_goal_file_moves_a_fixed_body_of_the_scene_and_only_such_a_body():
     """`position` rearranges the scene (nut_square.goal brings the peg within the arm's reach)."""
     from bebop_dsl.backends.robosuite.backend import RobosuiteBackend
+    from bebop_dsl.backends.robosuite.config import check_config
 
     objects = {"nut": {"binding": "square_nut", "tags": []},
                "peg": {"binding": "peg1", "tags": [], "properties": {"position": [0.05, 0.1, 0.85]}}}
@@ -98,8 +99,8 @@ def test_a_goal_file_moves_a_fixed_body_of_the_scene_and_only_such_a_body():
     finally:
         backend.close()
     objects["nut"]["properties"] = {"position": [0.0, 0.1, 0.85]}  # a nut the reset puts down
-    with pytest.raises(BackendConfigError, match="square_nut cannot be given a position") as err:
-        RobosuiteBackend({"name": "NutAssemblySquare", "horizon": 20}, objects)
+    with pytest.raises(BackendConfigError, match="only a fixture") as err:
+        check_config({"name": "NutAssemblySquare", "horizon": 20}, objects)  # at compile time
     assert err.value.key == "objects.nut.properties.position"
 
 
