@@ -122,20 +122,26 @@ def parse_env(env: dict) -> BackendSettings:
                     else (None if d.table_offset is None else np.asarray(d.table_offset, float)))
     # The default boxes and heights are the table's: a table moved by table_offset takes them along.
     shift = np.zeros(3) if table_offset is None else table_offset - np.asarray(d.table_offset, float)
-    bounds = _box(env["bounds"], "env.bounds") if "bounds" in env else np.asarray(d.bounds, float) + shift
+
+    def default(value):
+        return np.asarray(value, float) + shift
+
+    def box_or_bounds(key, fallback):
+        """A grasp or push box: the env block's, else its bounds, else the adapter's moved default."""
+        return _box(env[key], f"env.{key}") if key in env else (bounds if "bounds" in env else default(fallback))
+
+    bounds = _box(env["bounds"], "env.bounds") if "bounds" in env else default(d.bounds)
     lift_height = _number(env.get("lift_height", d.lift_height + shift[2]), "env.lift_height")
     carry_height = _number(env.get("carry_height", lift_height), "env.carry_height")
     return BackendSettings(
         name=name,
         horizon=_positive(env.get("horizon", d.horizon), "env.horizon", int),
         control_freq=_positive(env.get("control_freq", 10), "env.control_freq"),
-        origin=_vec3(env["origin"], "env.origin") if "origin" in env else np.asarray(d.origin, float) + shift,
+        origin=_vec3(env["origin"], "env.origin") if "origin" in env else default(d.origin),
         bounds=bounds,
-        grasp_bounds=_box(env["grasp_bounds"], "env.grasp_bounds") if "grasp_bounds" in env
-        else (bounds if "bounds" in env else np.asarray(d.grasp_bounds, float) + shift),
-        push_bounds=_box(env["push_bounds"], "env.push_bounds") if "push_bounds" in env
-        else (bounds if "bounds" in env else np.asarray(d.push_bounds, float) + shift),
-        position_limits=np.asarray(d.position_limits, float) + shift,
+        grasp_bounds=box_or_bounds("grasp_bounds", d.grasp_bounds),
+        push_bounds=box_or_bounds("push_bounds", d.push_bounds),
+        position_limits=default(d.position_limits),
         lift_height=lift_height,
         carry_height=carry_height,
         controller=controller,

@@ -43,12 +43,10 @@ class Fit(Reach):
         if result.completed and held is not None and self.backend.carried_entity() == held:
             self.align(inputs, held, limit, result)
 
-    def align(self, inputs, held, limit, result) -> bool:
-        """Move the hand in xy, at its height, until the held payload stays over the target.
-
-        Returns whether it did within `limit` (the call's completion is the reach's either way:
-        the payload is within the reach threshold).
-        """
+    def align(self, inputs, held, limit, result) -> None:
+        """Move the hand in xy, at its height, until the held payload stays over the target or
+        the call's steps run out (its completion is the reach's either way: the payload is within
+        the reach threshold)."""
         backend = self.backend
         height = backend.commander.eef_pos()[2]
         inside = 0
@@ -56,12 +54,11 @@ class Fit(Reach):
             error = (backend.entities.pos(held) - self.target(inputs))[:2]
             inside = inside + 1 if np.linalg.norm(error) < ALIGN_TOLERANCE else 0
             if inside >= ALIGN_STILL_STEPS:
-                return True
+                return
             goal = backend.commander.eef_pos().copy()
             goal[:2] -= error
             goal[2] = height
             backend.step(result, goal, backend.commander.eef_yaw() + self.turn_error(held), 0.0)
-        return False
 
     def heading_goal(self, inputs, held) -> float | None:
         """The world heading the held object should end at (None: no turn asked)."""
