@@ -27,7 +27,8 @@ bebop-prior-small (both) and bebop-coordinate (a one-parameter-at-a-time design 
 defaults); and the peers optuna-tpe, smac and cmaes (`pip install -e ".[peers]"`),
 each through the same tuner, evaluation, seeds and budget; parallel evaluation
 bebop-scratch-pe2/-pe4 (--parallel-evals N), bebop-scratch-w2/-w4 (N episode workers) and
-bebop-scratch-ray-pe2/-pe4 (parallel evaluation on Ray actors).
+bebop-scratch-ray-pe2/-pe4 (parallel evaluation on Ray actors), and the same six on a task file with
+defaults (the paper's tasks) as bebop-coordinate-pe2, ..., -ray-pe4.
 """
 from __future__ import annotations
 
@@ -60,6 +61,11 @@ METHODS = {
     **{f"bebop-scratch-pe{n}": ["--parallel-evals", str(n)] for n in (2, 4)},
     **{f"bebop-scratch-w{n}": ["--workers", str(n)] for n in (2, 4)},
     **{f"bebop-scratch-ray-pe{n}": ["--executor", "ray", "--parallel-evals", str(n)] for n in (2, 4)},
+    # the same on a task file with defaults (the paper's tasks): point 0 = its defaults, then a coordinate design
+    **{f"bebop-coordinate-pe{n}": ["--design", "coordinate", "--parallel-evals", str(n)] for n in (2, 4)},
+    **{f"bebop-coordinate-w{n}": ["--design", "coordinate", "--workers", str(n)] for n in (2, 4)},
+    **{f"bebop-coordinate-ray-pe{n}": ["--design", "coordinate", "--executor", "ray", "--parallel-evals", str(n)]
+       for n in (2, 4)},
     # peers through the same tuner (pip install -e ".[peers]")
     "optuna-tpe": ["--search", "optuna-tpe"],
     "smac": ["--search", "smac"],

@@ -177,13 +177,12 @@ def protocol(runs: list[dict]) -> str:
         if searches != {"bo"}:  # a peer has its own initial design: bebop's design setting is not used
             text += ", then " + " / ".join(sorted(searches)) + "'s own search"
         else:
-            # journals from before the design setting used the uniform design
-            designs = {c.get("design", "random") for c in configs}
-            text += {frozenset({"coordinate"}): ", then a coordinate design",
-                     frozenset({"random"}): ", then a uniform design"}.get(frozenset(designs), "")
+            text += _design(configs)
         first_stage = 0
     elif starts == {"defaults"}:
         text = "cascaded; each stage's point 0 = earlier best + defaults" if cascaded else "defaults at point 0"
+        if not cascaded and {c.get("design") for c in configs} == {"coordinate"}:
+            text += _design(configs)  # the paper's design (uniform) is this protocol's unnamed usual
         first_stage = 0
     elif starts == {"random"}:
         text = ("cascaded; first stage from scratch, later stages' point 0 = earlier best + defaults" if cascaded
@@ -199,6 +198,13 @@ def protocol(runs: list[dict]) -> str:
         where = "a stage's point 0" if cascaded else "design point 0"
         text += f"; **{at_zero}/{len(runs)} solved by {where}**"
     return text
+
+
+def _design(configs: list[dict]) -> str:
+    """The initial design after point 0 (journals from before the design setting used the uniform one)."""
+    designs = {c.get("design", "random") for c in configs}
+    return {frozenset({"coordinate"}): ", then a coordinate design",
+            frozenset({"random"}): ", then a uniform design"}.get(frozenset(designs), "")
 
 
 def _reads_no_prior(task_file: str) -> bool:
