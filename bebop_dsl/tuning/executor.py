@@ -119,7 +119,8 @@ class RayExecutor:
 
     `address` is passed to `ray.init` ("auto" joins the cluster this machine belongs to;
     None starts a local instance). Seeds are dealt to the actors round robin and the
-    results put back in seed order, so results do not depend on the cluster.
+    results put back in seed order, so results do not depend on the cluster. With more
+    workers than the cluster has CPUs, the actors share them (a fraction of a CPU each).
     """
 
     def __init__(self, trees: list[dict], workers: int, use_affordances: bool = True, address: str | None = "auto"):
@@ -130,7 +131,10 @@ class RayExecutor:
         self._ray = ray
         if not ray.is_initialized():
             ray.init(address=address, include_dashboard=False, log_to_driver=False)
-        actor = ray.remote(num_cpus=1)(_Players)
+        # An actor asking for a whole CPU would wait forever for one on a cluster with fewer CPUs
+        # than workers; share them instead, as N local processes share the cores.
+        cpus = ray.cluster_resources().get("CPU", 1.0)
+        actor = ray.remote(num_cpus=min(1.0, cpus / workers))(_Players)
         self.workers = workers
         self.actors = [actor.remote(trees, use_affordances) for _ in range(workers)]
         self._turns = itertools.count()

@@ -47,3 +47,23 @@ def test_a_tuning_run_on_a_local_ray_instance_matches_the_serial_run(tmp_path):
     finally:
         ray.shutdown()
     assert journal_without_times(tmp_path / "ray") == journal_without_times(tmp_path / "serial")
+
+
+def test_more_ray_workers_than_cpus_share_them_instead_of_waiting_forever():
+    """--parallel-evals 4 on a 2-CPU machine: actors that each asked for a whole CPU left two of
+    the four unscheduled, and the first call routed to one waited forever (a run of Door)."""
+    ray = pytest.importorskip("ray", reason='needs the ray extra: pip install "bebop-dsl[ray]"')
+    from concurrent.futures import ThreadPoolExecutor
+
+    tree = toy_tree()
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    pool = ThreadPoolExecutor(1)
+    try:
+        executor = RayExecutor([tree], workers=4)
+        results = pool.submit(executor.play, 0, {}, [1, 2, 3, 4]).result(timeout=120)
+        executor.close()
+    finally:
+        pool.shutdown(wait=False)
+        ray.shutdown()
+    serial = SerialExecutor([tree]).play(0, {}, [1, 2, 3, 4])
+    assert [r.reward for r in results] == [r.reward for r in serial]
