@@ -1,0 +1,72 @@
+"""Parallel evaluation against episode workers, from finished benchmark runs, side by side.
+
+Reads RUNS/<task>/<method>/rep<k> (bench/reproduce.py) for one baseline method (one parameter
+set at a time, one simulator) and its parallel variants, and prints per task and method: steps
+to 95 %, evaluations, the median wall time, the median of the per-repetition ratios of the
+baseline's wall time to the method's (the speedup, same seed), and in how many repetitions the
+journal equals another method's, wall-clock fields aside (episode workers must replay the
+baseline exactly; Ray actors the local run with the same --parallel-evals).
+
+    python bench/parallel_runs.py --runs runs/parallel --baseline bebop-coordinate
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+from pathlib import Path
+
+# the run each variant must equal, evaluation by evaluation
+SAME_AS = {"w2": "", "w4": "", "ray-pe2": "pe2", "ray-pe4": "pe4"}
+
+
+def evaluations(run: Path) -> list[dict]:
+    """The journal's evaluations and batches without wall-clock fields. (A set of a batch that
+    finishes before its turn is journalled first as a result, at a place that depends on timing.)"""
+    records = [json.loads(line) for line in (run / "journal.jsonl").read_text().splitlines() if line.strip()]
+    return [{k: v for k, v in r.items() if k not in ("elapsed", "seconds")} for r in records
+            if r.get("kind") in ("evaluation", "batch")]
+
+
+def summary(run: Path) -> dict | None:
+    path = run / "summary.json"
+    return json.loads(path.read_text()) if path.exists() else None
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--runs", required=True)
+    parser.add_argument("--baseline", default="bebop-coordinate")
+    args = parser.parse_args()
+    runs = Path(args.runs)
+    print("| task | method | reps | solved | steps to 95 % per run | evaluations per run | wall time, median | speedup over N = 1 (median of per-rep ratios) | journal equal to |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for task_dir in sorted(p for p in runs.iterdir() if (p / args.baseline).is_dir()):
+        base = {r.name: summary(r) for r in sorted((task_dir / args.baseline).glob("rep*")) if summary(r)}
+        methods = [args.baseline] + sorted(p.name for p in task_dir.iterdir()
+                                           if p.is_dir() and p.name.startswith(args.baseline + "-"))
+        for method in methods:
+            reps = {r.name: summary(r) for r in sorted((task_dir / method).glob("rep*")) if summary(r)}
+            if not reps:
+                continue
+            steps = [s.get("steps_to_95") for s in reps.values()]
+            solved = sum(1 for s in steps if s is not None)
+            walls = [s["wall_seconds"] for s in reps.values()]
+            ratios = [base[k]["wall_seconds"] / s["wall_seconds"] for k, s in reps.items() if k in base]
+            suffix = method[len(args.baseline) + 1:] if method != args.baseline else None
+            equal = "—"
+            if suffix in SAME_AS:
+                other = args.baseline + ("-" + SAME_AS[suffix] if SAME_AS[suffix] else "")
+                same = sum(1 for k in reps if (task_dir / other / k / "journal.jsonl").exists()
+                           and evaluations(task_dir / method / k) == evaluations(task_dir / other / k))
+                equal = f"{other}: {same}/{len(reps)}"
+            print(f"| {task_dir.name} | {method} | {len(reps)} | {solved}/{len(reps)} | "
+                  + ", ".join(f"{s:,}" if s is not None else f">{r['training_steps']:,}" for s, r in zip(steps, reps.values()))
+                  + " | " + ", ".join(str(r.get("evaluations", "?")) for r in reps.values())
+                  + f" | {statistics.median(walls) / 60:.1f} min | "
+                  + (f"{statistics.median(ratios):.2f}×" if ratios else "—") + f" | {equal} |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
