@@ -43,8 +43,10 @@ def main() -> int:
     print("|---|---|---|---|---|---|---|---|---|")
     for task_dir in sorted(p for p in runs.iterdir() if (p / args.baseline).is_dir()):
         base = {r.name: summary(r) for r in sorted((task_dir / args.baseline).glob("rep*")) if summary(r)}
-        methods = [args.baseline] + sorted(p.name for p in task_dir.iterdir()
-                                           if p.is_dir() and p.name.startswith(args.baseline + "-"))
+        variants = [p.name[len(args.baseline) + 1:] for p in task_dir.iterdir()
+                    if p.is_dir() and p.name.startswith(args.baseline + "-")]
+        variants.sort(key=lambda v: (v.startswith("ray-"), v[-1], v))  # pe2, w2, pe4, w4, then Ray
+        methods = [args.baseline] + [f"{args.baseline}-{v}" for v in variants]
         for method in methods:
             reps = {r.name: summary(r) for r in sorted((task_dir / method).glob("rep*")) if summary(r)}
             if not reps:
