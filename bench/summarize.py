@@ -82,7 +82,7 @@ SNAPSHOTS: dict[tuple[str, str], tuple[str, str, bool]] = {
 LEGEND = (
     "Success = the environment's own test (its `_check_success`), on the 20 held-out validation seeds. "
     "Protocol = what the search read from the task file. *defaults at point 0*: design point 0 is the "
-    "task file's default values, the rest of the 10·D design is uniform, so the row is not a "
+    "task file's default values, the rest of the design as named (without a name, the paper's uniform 10·D points), so the row is not a "
     "from-scratch result. *solved by point 0*: that many runs were solved by a point 0 itself, i.e. by "
     "values written into the task file (for a cascaded stage after the first: the earlier stages' best "
     "plus the task file's defaults for the rest), not found by the search. *from scratch (uniform "
