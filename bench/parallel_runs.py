@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import statistics
+import sys
 from pathlib import Path
 
 # the run each variant must equal, evaluation by evaluation
@@ -23,14 +24,38 @@ SAME_AS = {"w2": "", "w4": "", "ray-pe2": "pe2", "ray-pe4": "pe4"}
 def evaluations(run: Path) -> list[dict]:
     """The journal's evaluations and batches without wall-clock fields. (A set of a batch that
     finishes before its turn is journalled first as a result, at a place that depends on timing.)"""
-    records = [json.loads(line) for line in (run / "journal.jsonl").read_text().splitlines() if line.strip()]
+    path = run / "journal.jsonl"
+    records = []
+    for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
+        try:
+            records.append(json.loads(line)) if line.strip() else None
+        except json.JSONDecodeError as exc:
+            raise BadRun(f"{path}:{number}:{exc.colno}: error: not a JSON record ({exc.msg})") from None
     return [{k: v for k, v in r.items() if k not in ("elapsed", "seconds")} for r in records
             if r.get("kind") in ("evaluation", "batch")]
 
 
+class BadRun(Exception):
+    pass
+
+
+def _load(path: Path):
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        line, col = getattr(exc, "lineno", 1), getattr(exc, "colno", 1)
+        raise BadRun(f"{path}:{line}:{col}: error: not a readable JSON file ({exc})") from None
+
+
 def summary(run: Path) -> dict | None:
     path = run / "summary.json"
-    return json.loads(path.read_text()) if path.exists() else None
+    if not path.exists():
+        return None
+    data = _load(path)
+    if not isinstance(data, dict) or not isinstance(data.get("wall_seconds"), (int, float)) \
+            or not isinstance(data.get("training_steps"), int) or not isinstance(data.get("steps_to_95"), (int, type(None))):
+        raise BadRun(f"{path}:1:1: error: not a run summary (wall_seconds, training_steps, steps_to_95)")
+    return data
 
 
 def main() -> int:
@@ -39,14 +64,25 @@ def main() -> int:
     parser.add_argument("--baseline", default="bebop-coordinate")
     args = parser.parse_args()
     runs = Path(args.runs)
+    if not runs.is_dir():
+        parser.error(f"--runs {runs}: no such folder")
+    try:
+        print_table(runs, args.baseline)
+    except BadRun as exc:
+        print(exc, file=sys.stderr)
+        return 2
+    return 0
+
+
+def print_table(runs: Path, baseline: str) -> None:
     print("| task | method | reps | solved | steps to 95 % per run | evaluations per run | wall time, median | speedup over N = 1 (median of per-rep ratios) | journal equal to |")
     print("|---|---|---|---|---|---|---|---|---|")
-    for task_dir in sorted(p for p in runs.iterdir() if (p / args.baseline).is_dir()):
-        base = {r.name: summary(r) for r in sorted((task_dir / args.baseline).glob("rep*")) if summary(r)}
-        variants = [p.name[len(args.baseline) + 1:] for p in task_dir.iterdir()
-                    if p.is_dir() and p.name.startswith(args.baseline + "-")]
+    for task_dir in sorted(p for p in runs.iterdir() if (p / baseline).is_dir()):
+        base = {r.name: summary(r) for r in sorted((task_dir / baseline).glob("rep*")) if summary(r)}
+        variants = [p.name[len(baseline) + 1:] for p in task_dir.iterdir()
+                    if p.is_dir() and p.name.startswith(baseline + "-")]
         variants.sort(key=lambda v: (v.startswith("ray-"), v[-1], v))  # pe2, w2, pe4, w4, then Ray
-        methods = [args.baseline] + [f"{args.baseline}-{v}" for v in variants]
+        methods = [baseline] + [f"{baseline}-{v}" for v in variants]
         for method in methods:
             reps = {r.name: summary(r) for r in sorted((task_dir / method).glob("rep*")) if summary(r)}
             if not reps:
@@ -55,10 +91,10 @@ def main() -> int:
             solved = sum(1 for s in steps if s is not None)
             walls = [s["wall_seconds"] for s in reps.values()]
             ratios = [base[k]["wall_seconds"] / s["wall_seconds"] for k, s in reps.items() if k in base]
-            suffix = method[len(args.baseline) + 1:] if method != args.baseline else None
+            suffix = method[len(baseline) + 1:] if method != baseline else None
             equal = "—"
             if suffix in SAME_AS:
-                other = args.baseline + ("-" + SAME_AS[suffix] if SAME_AS[suffix] else "")
+                other = baseline + ("-" + SAME_AS[suffix] if SAME_AS[suffix] else "")
                 same = sum(1 for k in reps if (task_dir / other / k / "journal.jsonl").exists()
                            and evaluations(task_dir / method / k) == evaluations(task_dir / other / k))
                 equal = f"{other}: {same}/{len(reps)}"
@@ -67,7 +103,6 @@ def main() -> int:
                   + " | " + ", ".join(str(r.get("evaluations", "?")) for r in reps.values())
                   + f" | {statistics.median(walls) / 60:.1f} min | "
                   + (f"{statistics.median(ratios):.2f}×" if ratios else "—") + f" | {equal} |")
-    return 0
 
 
 if __name__ == "__main__":

@@ -26,3 +26,12 @@ def test_worker_runs_are_checked_against_the_baseline_and_timed(tmp_path):
     assert set(rows) == {"base", "base-w2", "base-pe2"}
     assert "base: 1/1" in rows["base-w2"] and "1.00×" in rows["base"]
     assert rows["base-pe2"].endswith("| — |")
+
+
+def test_a_broken_summary_is_a_clear_error(tmp_path):
+    broken = tmp_path / "toy" / "base" / "rep0" / "summary.json"
+    broken.parent.mkdir(parents=True)
+    broken.write_text('{"wall_seconds": ', encoding="utf-8")
+    result = subprocess.run([sys.executable, str(ROOT / "bench/parallel_runs.py"), "--runs", str(tmp_path), "--baseline", "base"],
+                            capture_output=True, text=True, cwd=ROOT)
+    assert result.returncode == 2 and f"{broken}:1:" in result.stderr and "Traceback" not in result.stderr
