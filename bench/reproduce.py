@@ -57,14 +57,12 @@ METHODS = {
     "bebop-small": ["--n-initial", "10", "--design", "random"],
     "bebop-coordinate": ["--design", "coordinate"],
     "bebop-reuse": [],  # bebop-scratch on a tree compiled with --reuse (see --reuse)
-    # parallel evaluation (bebop-scratch's search): N parameter sets at once vs N episode workers
-    **{f"bebop-scratch-pe{n}": ["--parallel-evals", str(n)] for n in (2, 4)},
-    **{f"bebop-scratch-w{n}": ["--workers", str(n)] for n in (2, 4)},
-    **{f"bebop-scratch-ray-pe{n}": ["--executor", "ray", "--parallel-evals", str(n)] for n in (2, 4)},
-    # the same on a task file with defaults (the paper's tasks): point 0 = its defaults, then a coordinate design
-    **{f"bebop-coordinate-pe{n}": ["--design", "coordinate", "--parallel-evals", str(n)] for n in (2, 4)},
-    **{f"bebop-coordinate-w{n}": ["--design", "coordinate", "--workers", str(n)] for n in (2, 4)},
-    **{f"bebop-coordinate-ray-pe{n}": ["--design", "coordinate", "--executor", "ray", "--parallel-evals", str(n)]
+    # parallel evaluation: N parameter sets at once vs N episode workers, with bebop-scratch's search
+    # and with bebop-coordinate's (the same search on a task file with defaults, e.g. the paper's)
+    **{f"{base}-{kind}{n}": [*flags, *extra, str(n)]
+       for base, flags in (("bebop-scratch", []), ("bebop-coordinate", ["--design", "coordinate"]))
+       for kind, extra in (("pe", ["--parallel-evals"]), ("w", ["--workers"]),
+                           ("ray-pe", ["--executor", "ray", "--parallel-evals"]))
        for n in (2, 4)},
     # peers through the same tuner (pip install -e ".[peers]")
     "optuna-tpe": ["--search", "optuna-tpe"],
