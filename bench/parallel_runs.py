@@ -12,10 +12,12 @@ baseline exactly; Ray actors the local run with the same --parallel-evals).
 from __future__ import annotations
 
 import argparse
-import json
 import statistics
 import sys
 from pathlib import Path
+
+from bebop_dsl.errors import BebopError, Diagnostic
+from bebop_dsl.tuning.run_folder import RunFolder
 
 # the run each variant must equal, evaluation by evaluation
 SAME_AS = {"w2": "", "w4": "", "ray-pe2": "pe2", "ray-pe4": "pe4"}
@@ -24,38 +26,30 @@ SAME_AS = {"w2": "", "w4": "", "ray-pe2": "pe2", "ray-pe4": "pe4"}
 def evaluations(run: Path) -> list[dict]:
     """The journal's evaluations and batches without wall-clock fields. (A set of a batch that
     finishes before its turn is journalled first as a result, at a place that depends on timing.)"""
-    path = run / "journal.jsonl"
-    records = []
-    for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
-        try:
-            records.append(json.loads(line)) if line.strip() else None
-        except json.JSONDecodeError as exc:
-            raise BadRun(f"{path}:{number}:{exc.colno}: error: not a JSON record ({exc.msg})") from None
+    records = RunFolder(run).journal.read().records
     return [{k: v for k, v in r.items() if k not in ("elapsed", "seconds")} for r in records
             if r.get("kind") in ("evaluation", "batch")]
 
 
-class BadRun(Exception):
-    pass
-
-
-def _load(path: Path):
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        line, col = getattr(exc, "lineno", 1), getattr(exc, "colno", 1)
-        raise BadRun(f"{path}:{line}:{col}: error: not a readable JSON file ({exc})") from None
-
-
 def summary(run: Path) -> dict | None:
-    path = run / "summary.json"
-    if not path.exists():
+    """A finished run's summary.json, None while the run has none."""
+    data = RunFolder(run).read_json("summary.json")
+    if data is None:
         return None
-    data = _load(path)
-    if not isinstance(data, dict) or not isinstance(data.get("wall_seconds"), (int, float)) \
-            or not isinstance(data.get("training_steps"), int) or not isinstance(data.get("steps_to_95"), (int, type(None))):
-        raise BadRun(f"{path}:1:1: error: not a run summary (wall_seconds, training_steps, steps_to_95)")
+    valid = (isinstance(data, dict)
+             and isinstance(data.get("wall_seconds"), (int, float)) and data["wall_seconds"] > 0
+             and isinstance(data.get("training_steps"), int)
+             and isinstance(data.get("steps_to_95"), (int, type(None))))
+    if not valid:
+        raise BebopError([Diagnostic(str(run / "summary.json"), 1, 1,
+                                     "not a run summary (wall_seconds > 0, training_steps, steps_to_95)")])
     return data
+
+
+def summaries(method_dir: Path) -> dict[str, dict]:
+    """rep name -> summary of the method's finished repetitions."""
+    found = {r.name: summary(r) for r in sorted(method_dir.glob("rep*"))}
+    return {name: data for name, data in found.items() if data is not None}
 
 
 def main() -> int:
@@ -68,8 +62,8 @@ def main() -> int:
         parser.error(f"--runs {runs}: no such folder")
     try:
         print_table(runs, args.baseline)
-    except BadRun as exc:
-        print(exc, file=sys.stderr)
+    except BebopError as exc:
+        print(exc.render(), file=sys.stderr)
         return 2
     return 0
 
@@ -78,20 +72,19 @@ def print_table(runs: Path, baseline: str) -> None:
     print("| task | method | reps | solved | steps to 95 % per run | evaluations per run | wall time, median | speedup over N = 1 (median of per-rep ratios) | journal equal to |")
     print("|---|---|---|---|---|---|---|---|---|")
     for task_dir in sorted(p for p in runs.iterdir() if (p / baseline).is_dir()):
-        base = {r.name: summary(r) for r in sorted((task_dir / baseline).glob("rep*")) if summary(r)}
+        base = summaries(task_dir / baseline)
         variants = [p.name[len(baseline) + 1:] for p in task_dir.iterdir()
                     if p.is_dir() and p.name.startswith(baseline + "-")]
         variants.sort(key=lambda v: (v.startswith("ray-"), v[-1], v))  # pe2, w2, pe4, w4, then Ray
-        methods = [baseline] + [f"{baseline}-{v}" for v in variants]
-        for method in methods:
-            reps = {r.name: summary(r) for r in sorted((task_dir / method).glob("rep*")) if summary(r)}
+        for suffix in [None, *variants]:
+            method = f"{baseline}-{suffix}" if suffix else baseline
+            reps = summaries(task_dir / method)
             if not reps:
                 continue
             steps = [s.get("steps_to_95") for s in reps.values()]
             solved = sum(1 for s in steps if s is not None)
             walls = [s["wall_seconds"] for s in reps.values()]
             ratios = [base[k]["wall_seconds"] / s["wall_seconds"] for k, s in reps.items() if k in base]
-            suffix = method[len(baseline) + 1:] if method != baseline else None
             equal = "—"
             if suffix in SAME_AS:
                 other = baseline + ("-" + SAME_AS[suffix] if SAME_AS[suffix] else "")
