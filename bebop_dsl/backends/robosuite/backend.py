@@ -25,7 +25,8 @@ from bebop_dsl.backends.robosuite.world import Entities, make_env
 
 REST_SPEED = 0.01  # m/s: a task object slower than this is at rest (the judge's settling)
 # Observables every environment has, by number of arguments; adapters add their own.
-CORE_OBSERVABLES = {"pos": 1, "holding": 1, "hand_empty": 0, "angle": 1, "yaw": 1, "eef": 0, "grasp_point": 1}
+CORE_OBSERVABLES = {"pos": 1, "holding": 1, "hand_empty": 0, "angle": 1, "swing": 2, "yaw": 1, "eef": 0,
+                    "grasp_point": 1}
 
 _INSTABILITY_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS,
@@ -168,6 +169,12 @@ class RobosuiteBackend:
         """A point given in an object's frame: its position plus the offset turned by its heading."""
         return self.pos(obj) + _rz(self.yaw(obj)) @ np.asarray(offset, float)
 
+    def swing(self, jointed: str, point: str) -> np.ndarray:
+        """The unit direction in which `point` moves as `jointed`'s joint position grows, in
+        `point`'s frame (so that a reach relative to `point` can aim along it)."""
+        direction = self.entities.swing(self.entity(jointed), self.pos(point))
+        return _rz(self.yaw(point)).T @ direction
+
     def from_origin(self, offset) -> np.ndarray:
         """A point given relative to the task origin (push_to's goal and via, atomic's offset)."""
         return self.settings.origin + np.asarray(offset, float)
@@ -223,6 +230,8 @@ class RobosuiteBackend:
             return self.held_entity() is None
         if name == "angle":
             return self.entities.angle(self.entity(args[0]))
+        if name == "swing":
+            return self.swing(args[0], args[1])
         if name == "grasp_point":
             return np.asarray(self.adapter.entities[self.entity(args[0])].grasp_point, dtype=float)
         return self._environment_observable(name, args[0])

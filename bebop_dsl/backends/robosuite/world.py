@@ -215,3 +215,8 @@ class Entities:
     def angle(self, entity: str) -> float:
         """The entity's joint angle (rad); KeyError for an entity without one."""
         return self.adapter.angle(self.env, entity)
+
+    def swing(self, entity: str, point) -> np.ndarray:
+        """The unit world direction in which `point` moves as the entity's joint position grows;
+        KeyError for an entity without a joint."""
+        return self.adapter.swing(self.env, entity, point)

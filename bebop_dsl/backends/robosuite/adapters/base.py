@@ -193,9 +193,31 @@ class EnvAdapter:
         """The entity's position when it is not its site or body origin (None: it is)."""
         return None
 
-    def angle(self, env, entity: str) -> float:
-        """The joint angle of an entity that has one (rad)."""
+    def joint(self, env, entity: str) -> str:
+        """The name of the hinge or slide joint that moves a jointed entity (KeyError: it has none)."""
         raise KeyError(entity)
+
+    def angle(self, env, entity: str) -> float:
+        """The joint position of a jointed entity (rad for a hinge)."""
+        return float(env.sim.data.qpos[env.sim.model.get_joint_qpos_addr(self.joint(env, entity))])
+
+    def swing(self, env, entity: str, point: np.ndarray) -> np.ndarray:
+        """The unit direction in which the world point `point` moves as `entity`'s joint position
+        grows: along the joint's axis for a slide, ``axis x (point - anchor)`` for a hinge (a
+        positive hinge rotation is right-handed about its axis, as MuJoCo measures it)."""
+        import mujoco
+
+        model, data = env.sim.model, env.sim.data
+        j = model.joint_name2id(self.joint(env, entity))
+        axis = np.asarray(data.xaxis[j], dtype=float)
+        if int(model.jnt_type[j]) == int(mujoco.mjtJoint.mjJNT_SLIDE):
+            direction = axis
+        else:
+            direction = np.cross(axis, np.asarray(point, dtype=float) - np.asarray(data.xanchor[j], dtype=float))
+        norm = float(np.linalg.norm(direction))
+        if norm < 1e-9:  # a point on the hinge's axis does not move
+            return np.zeros(3)
+        return direction / norm
 
     def observe(self, env, name: str) -> float:
         """The value of one of this environment's own `observables`."""

@@ -22,9 +22,10 @@ class DoorAdapter(EnvAdapter):
         return {"door": EntityRefs(body=env.object_body_ids["door"], geoms=env.door),
                 "handle": EntityRefs(site=env.door_handle_site_id, geoms=lever)}
 
-    def angle(self, env, entity):
+    def joint(self, env, entity):
+        # robosuite's DoorObject lists the door's hinge first, then the lever's (with use_latch).
         if entity == "door":
-            return float(env.sim.data.qpos[env.hinge_qpos_addr])
+            return env.door.joints[0]
         if entity == "handle":
-            return float(env.sim.data.qpos[env.handle_qpos_addr])
+            return env.door.joints[1]
         raise KeyError(entity)

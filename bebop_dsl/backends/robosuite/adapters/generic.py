@@ -315,11 +315,11 @@ class GenericAdapter(EnvAdapter):
                 geoms=by_name.get(item.object) if item.kind in ("object", "part") else None)
         return refs
 
-    def angle(self, env, entity):
+    def joint(self, env, entity):
         item = self.scene.entities[entity]
         if item.joint is None:
             raise KeyError(entity)
-        return float(env.sim.data.qpos[env.sim.model.get_joint_qpos_addr(item.joint)])
+        return item.joint
 
 
 _SCENES: dict[tuple[str, str], Scene] = {}
