@@ -25,7 +25,7 @@ from bebop_dsl.backends.robosuite.world import Entities, make_env
 
 REST_SPEED = 0.01  # m/s: a task object slower than this is at rest (the judge's settling)
 # Observables every environment has, by number of arguments; adapters add their own.
-CORE_OBSERVABLES = {"pos": 1, "holding": 1, "hand_empty": 0, "angle": 1, "swing": 2, "yaw": 1, "eef": 0,
+CORE_OBSERVABLES = {"pos": 1, "holding": 1, "hand_empty": 0, "angle": 1, "angle_max": 1, "swing": 2, "yaw": 1, "eef": 0,
                     "grasp_point": 1}
 
 _INSTABILITY_WARNINGS = (
@@ -230,6 +230,8 @@ class RobosuiteBackend:
             return self.held_entity() is None
         if name == "angle":
             return self.entities.angle(self.entity(args[0]))
+        if name == "angle_max":
+            return self.entities.angle_max(self.entity(args[0]))
         if name == "swing":
             return self.swing(args[0], args[1])
         if name == "grasp_point":

@@ -216,6 +216,10 @@ class Entities:
         """The entity's joint angle (rad); KeyError for an entity without one."""
         return self.adapter.angle(self.env, entity)
 
+    def angle_max(self, entity: str) -> float:
+        """The upper end of the entity's joint range; KeyError for an entity without a joint."""
+        return self.adapter.angle_max(self.env, entity)
+
     def swing(self, entity: str, point) -> np.ndarray:
         """The unit world direction in which `point` moves as the entity's joint position grows;
         KeyError for an entity without a joint."""

@@ -201,6 +201,12 @@ class EnvAdapter:
         """The joint position of a jointed entity (rad for a hinge)."""
         return float(env.sim.data.qpos[env.sim.model.get_joint_qpos_addr(self.joint(env, entity))])
 
+    def angle_max(self, env, entity: str) -> float:
+        """The upper end of a jointed entity's range (inf for an unlimited joint)."""
+        model = env.sim.model
+        j = model.joint_name2id(self.joint(env, entity))
+        return float(model.jnt_range[j][1]) if bool(model.jnt_limited[j]) else math.inf
+
     def swing(self, env, entity: str, point: np.ndarray) -> np.ndarray:
         """The unit direction in which the world point `point` moves as `entity`'s joint position
         grows: along the joint's axis for a slide, ``axis x (point - anchor)`` for a hinge (a
