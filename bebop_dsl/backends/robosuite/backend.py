@@ -329,7 +329,8 @@ class RobosuiteBackend:
         limit = max(0, min(int(max_steps), self.step_limits[name]))
         if hasattr(self.env, "start_primitive") and not self._faulted:  # per-call statistics (MapleWipe's force terms)
             self.env.start_primitive()
-        return self._guarded(lambda result: self._primitives[name].run(inputs, limit, result), stop)
+        primitive = self._primitives[name]
+        return self._guarded(lambda result: primitive.run(inputs, limit, result), stop if primitive.preemptible else None)
 
     def settle(self, max_steps: int, after_step=None) -> PrimitiveResult:
         """Hold the hand still until every task object is at rest (slower than REST_SPEED), at

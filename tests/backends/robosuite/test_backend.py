@@ -146,6 +146,21 @@ def test_open_releases_the_cube(lift):
     assert lift.observe("hand_empty") and lift.primitive_done("open", {}, 1)
 
 
+def test_an_open_runs_to_its_end_even_when_its_goal_already_holds(lift):
+    """A place's goal ("at the target, let go of") holds from the first step the fingers leave the
+    object, and the runtime's guard then stopped the open after 2 of its 4 steps: in Cleanup the
+    half-open fingers still cradled the spam, and the push that followed closed on it and carried
+    it out of the bin (the default tree's 30 % -> 80 % on the 20 validation seeds). A reach is
+    still stopped by its guard."""
+    lift.reset(1338)
+    lift.run_primitive("grasp", GRASP_CUBE, 150)
+    lift.run_primitive("reach", {"frame": "none", "offset": np.array([0.0, 0.0, 0.05])}, 150)
+    result = lift.run_primitive("open", {}, 150, stop=lambda: lift.observe("hand_empty"))
+    assert result.steps == STEP_LIMITS["open"] and result.completed and not result.preempted
+    reach = lift.run_primitive("reach", {"frame": "none", "offset": np.array([0.0, 0.0, 0.2])}, 150, stop=lambda: True)
+    assert reach.preempted and reach.steps == 1
+
+
 def test_push_moves_the_cube_along_delta(lift):
     lift.reset(5)
     before = lift.observe("pos", "cube")

@@ -28,11 +28,15 @@ class Primitive(ABC):
         The input names a call must give.
     step_limit : int
         The most atomic steps one call takes.
+    preemptible : bool
+        Whether the caller's stop() may end a call between steps (False: the call always runs
+        to its own end, because stopping halfway leaves the scene worse than either end).
     """
 
     name: ClassVar[str]
     inputs: ClassVar[tuple[str, ...]]
     step_limit: ClassVar[int]
+    preemptible: ClassVar[bool] = True
 
     def __init_subclass__(cls, **kwargs):
         super().__init_subclass__(**kwargs)

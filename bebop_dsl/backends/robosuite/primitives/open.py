@@ -8,6 +8,9 @@ class Open(Primitive):
     name = "open"
     inputs = ()
     step_limit = 4
+    # The goal "o at target, let go of" holds from the first step that the fingers leave o, but
+    # half-open fingers still cradle it, and the next call's closing gripper takes it along.
+    preemptible = False
 
     def run(self, inputs, limit, result):
         backend = self.backend
