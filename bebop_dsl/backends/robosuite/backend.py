@@ -25,7 +25,7 @@ from bebop_dsl.backends.robosuite.world import Entities, make_env
 
 REST_SPEED = 0.01  # m/s: a task object slower than this is at rest (the judge's settling)
 # Observables every environment has, by number of arguments; adapters add their own.
-CORE_OBSERVABLES = {"pos": 1, "holding": 1, "hand_empty": 0, "angle": 1, "angle_max": 1, "swing": 2, "yaw": 1, "eef": 0,
+CORE_OBSERVABLES = {"pos": 1, "holding": 1, "hand_empty": 0, "angle": 1, "angle_max": 1, "swing": 2, "yaw": 1, "axis": 1, "eef": 0,
                     "grasp_point": 1}
 
 _INSTABILITY_WARNINGS = (
@@ -224,6 +224,8 @@ class RobosuiteBackend:
             return self.commander.eef_pos()
         if name == "yaw":
             return self.yaw(args[0])
+        if name == "axis":
+            return _rz(self.yaw(args[0])) @ np.array([1.0, 0.0, 0.0])
         if name == "holding":
             return args[0] != "none" and self.entities.holding(self.entity(args[0]))
         if name == "hand_empty":

@@ -95,6 +95,11 @@ def test_peg_in_hole_alignment_and_success_test():
         env.sim.forward()
         assert backend.observe("align_cos", "peg") > 0.99 and backend.observe("align_dist", "peg") < 0.01
         assert backend.success() and env.reward() == pytest.approx(5.0)
+        # the hole's heading is its axis, the way the peg (pointing along its own heading) went in
+        hole_axis = np.array(env.sim.data.body_xmat[env.hole_body_id]).reshape(3, 3)[:, 0]
+        np.testing.assert_allclose(backend.observe("axis", "hole"), hole_axis, atol=1e-6)
+        np.testing.assert_allclose(backend.observe("axis", "peg"), [0.0, -1.0, 0.0], atol=1e-6)
+        assert backend.observe("yaw", "peg") == pytest.approx(backend.observe("yaw", "hole"))
     finally:
         backend.close()
 

@@ -16,8 +16,10 @@ class PegInHoleAdapter(EnvAdapter):
         position_limits=((-0.30, -0.30, 0.75), (0.15, 0.30, 1.00)), lift_height=0.95,
         table_offset=MAPLE_TABLE_OFFSET,
     )
-    # peg_tip is the tip box's site, where MAPLE affords the grasp.
-    entities = {"peg": Entity(), "peg_tip": Entity(), "hole": Entity()}
+    # The peg is held by its tip box, so that its main box can enter the hole (MAPLE's grasp):
+    # the tip site sits 0.10 m behind the main box's centre, pos(peg) (envs/peg_in_hole.make_peg).
+    # The hole's heading is its axis, the way a peg goes in.
+    entities = {"peg": Entity(grasp_point=(-0.10, 0.0, 0.0)), "peg_tip": Entity(), "hole": Entity()}
     observables = {"align_cos": "peg", "align_dist": "peg"}
 
     def locate(self, env):
