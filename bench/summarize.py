@@ -77,6 +77,10 @@ SNAPSHOTS: dict[tuple[str, str], tuple[str, str, bool]] = {
     ("nut_table_high", "bebop-reuse-e9e8eed"): ("bebop-reuse, boxes not moved with the table", "e9e8eed", False),
     ("nut_table_high", "bebop-scratch"): ("bebop-scratch", "bbef313", False),
     ("nut_table_high", "bebop-reuse"): ("bebop-reuse", "bbef313", False),
+    # the seven scenes from scratch (2026-12-20): Door and Cleanup ran on the commits that made them
+    # learnable, the rest on 21fcd47 (--commit); their trees are the same on 21fcd47
+    ("door", "bebop-scratch-d70dcce"): ("bebop-scratch", "d70dcce", False),
+    ("cleanup", "bebop-scratch-8f16063"): ("bebop-scratch", "8f16063", False),
 }
 
 LEGEND = (
