@@ -25,8 +25,8 @@ from bebop_dsl.backends.robosuite.world import Entities, make_env
 
 REST_SPEED = 0.01  # m/s: a task object slower than this is at rest (the judge's settling)
 # Observables every environment has, by number of arguments; adapters add their own.
-CORE_OBSERVABLES = {"pos": 1, "holding": 1, "hand_empty": 0, "angle": 1, "angle_max": 1, "swing": 2, "yaw": 1, "axis": 1, "eef": 0,
-                    "grasp_point": 1}
+CORE_OBSERVABLES = {"pos": 1, "holding": 1, "hand_empty": 0, "angle": 1, "angle_max": 1, "swing": 2,
+                    "yaw": 1, "axis": 1, "eef": 0, "grasp_point": 1}
 
 _INSTABILITY_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL, mujoco.mjtWarning.mjWARN_BADQPOS,
