@@ -4,7 +4,8 @@ Use :func:`compile_files` (or :func:`compile_texts`) for the whole pipeline and
 :func:`load` to parse and check without planning. The compiler knows no simulator: pass a
 :class:`BackendView` to have the backend check the task's env block and bound the goals'
 reachability; :func:`bebop_dsl.compile_files` passes the backend registry's. Warnings (a goal
-no reach can get to) are appended to ``warnings`` when a list is given.
+no reach can get to, a preferred behavior skipped for want of a tagged object) are appended
+to ``warnings`` when a list is given.
 """
 from __future__ import annotations
 
@@ -80,12 +81,15 @@ def compile_texts(sources: Sources, backend: BackendView | None = None,
     """The whole pipeline on in-memory texts; returns the tree.json document."""
     domain, task = load(sources, backend)
     try:
-        root = expand(trim(plan(domain, task), domain), domain, task)
+        planned: list[Diagnostic] = []
+        root = expand(trim(plan(domain, task, planned), domain), domain, task)
     except BebopError as err:
         raise _with_sources(err, sources) from None
     doc = emit_tree(root, domain, task, sources.domain_text.encode("utf-8"), sources.task_text.encode("utf-8"),
                     {"domain": sources.domain_path, "task": sources.task_path})
     validate_tree(doc, sources.task_path)  # the compiler writes nothing a reader of tree.json refuses
+    if warnings is not None:
+        warnings.extend(planned)
     if warnings is not None and backend is not None:
         box = backend.workspace(doc["backend"], doc["env"])
         warnings.extend(reachability_warnings(doc, box, [(task.path, g.pos.line, g.pos.col) for g in task.goals]))

@@ -74,6 +74,7 @@ class Planner:
         self.domain, self.task = domain, task
         self.objects = {o.name: o for o in task.objects}
         self.visits = 0  # node visits over all ticks: the planner's work
+        self.warnings: list[Diagnostic] = []
 
     # ------------------------------------------------------------ errors
     def error(self, node: PlanNode, message: str) -> BebopError:
@@ -157,19 +158,23 @@ class Planner:
         """The cheapest behavior that achieves the node's fact, or a BebopError saying why none does."""
         fact = node.fact
         best, reasons, offered = None, [], False
+        lacking: list[tuple[m.BehaviorDecl, str]] = []  # would fit the fact but for a missing helper object
         for decl in self.domain.behaviors:
             for post in decl.post:
                 if post.name != fact.name:
                     continue
                 offered = True
-                binding, why = self.match(decl, post, fact)
+                binding, why, helper = self.match(decl, post, fact)
                 if binding is None:
                     if why:
                         reasons.append(why)
+                    if helper:
+                        lacking.append((decl, why))
                     continue
                 if best is None or decl.cost < best.decl.cost:
                     best = GroundBehavior(decl, binding)
         if best is not None:
+            self.warn_passed_over(node, best, lacking)
             return best
         message = f"no action achieves `{fact}`"
         if not offered:
@@ -180,8 +185,32 @@ class Planner:
             message += f" (needed for goal `{str_goal(self.domain, node.goal)}`)"
         raise self.error(node, message)
 
-    def match(self, decl: m.BehaviorDecl, post: m.Term, fact: Fact) -> tuple[dict | None, str]:
-        """Bind ``decl``'s arguments so that ``post`` equals ``fact``; else (None, reason)."""
+    def warn_passed_over(self, node: PlanNode, chosen: GroundBehavior, lacking: list) -> None:
+        """Warn when a behavior the domain prefers for this fact was skipped only for want of an object.
+
+        A peg goal whose hole is not tagged ``receptacle`` would otherwise quietly plan a reach
+        where the domain meant an insertion.
+        """
+        order = self.domain.behaviors.index
+        for decl, why in lacking:
+            preferred = decl.cost < chosen.decl.cost or (decl.cost == chosen.decl.cost
+                                                         and order(decl) < order(chosen.decl))
+            if not preferred:
+                continue
+            goal = node.goal
+            line, col = (goal.pos.line, goal.pos.col) if goal is not None else (None, None)
+            message = (f"`{node.fact}` is planned with `{chosen.decl.name}` instead of the preferred "
+                       f"`{decl.name}`: {why}")
+            warning = Diagnostic(self.task.path, line, col, message, severity="warning")
+            if warning not in self.warnings:
+                self.warnings.append(warning)
+
+    def match(self, decl: m.BehaviorDecl, post: m.Term, fact: Fact) -> tuple[dict | None, str, bool]:
+        """Bind ``decl``'s arguments so that ``post`` equals ``fact``; else (None, reason, helper).
+
+        ``helper`` is true when the fact's own objects suit ``decl`` and only another object
+        it needs is missing from the task.
+        """
         arg_decls = {a.name: a for a in decl.args}
         bound = bind_term_args(post, fact.cond)
         binding: dict = {}
@@ -194,7 +223,10 @@ class Planner:
             else:
                 lit = e.id if isinstance(e, m.Name) else literal_value(e)
                 if normalize(lit, cond_arg.type.kind) != value:
-                    return None, ""
+                    return None, "", False
+        problem = self.unsuitable(decl, binding)  # the fact's own objects first
+        if problem:
+            return None, problem, False
         for a in decl.args:
             if a.name in binding:
                 continue
@@ -202,23 +234,32 @@ class Planner:
                 found = next((o.name for o in self.task.objects if set(a.tags) <= set(o.tags)), None)
                 if found is None:
                     need = " ".join(a.tags) + " " if a.tags else ""
-                    return None, f"`{decl.name}` needs a {need}object for `{a.name}` and the task has none"
+                    return None, f"`{decl.name}` needs a {need}object for `{a.name}` and the task has none", True
                 binding[a.name] = found
             elif a.default is not None:
                 binding[a.name] = normalize(literal_value(a.default), a.type.kind)
             else:
-                return None, f"`{decl.name}` cannot tell which `{a.name}` to use"
+                return None, f"`{decl.name}` cannot tell which `{a.name}` to use", False
+        problem = self.unsuitable(decl, binding)
+        if problem:
+            return None, problem, False
+        return {a.name: binding[a.name] for a in decl.args}, "", False
+
+    def unsuitable(self, decl: m.BehaviorDecl, binding: dict) -> str:
+        """Why a bound object or frame does not suit its argument of ``decl`` ('' when all do)."""
         for a in decl.args:
+            if a.name not in binding:
+                continue
             value = binding[a.name]
             if a.type.kind == "object" and value == NONE_FRAME:
-                return None, f"`{decl.name}` needs an object for `{a.name}`, not the frame `none`"
+                return f"`{decl.name}` needs an object for `{a.name}`, not the frame `none`"
             if a.type.kind in ("object", "frame") and a.tags:
                 obj = self.objects.get(value)
                 missing = [t for t in a.tags if obj is None or t not in obj.tags]
                 if missing:
-                    return None, (f"`{decl.name}` needs a {' '.join(a.tags)} object "
-                                  f"(`{value}` is not tagged {' '.join(missing)})")
-        return {a.name: binding[a.name] for a in decl.args}, ""
+                    return (f"`{decl.name}` needs a {' '.join(a.tags)} object "
+                            f"(`{value}` is not tagged {' '.join(missing)})")
+        return ""
 
     def expand(self, node: PlanNode) -> None:
         """Replace failing condition ``node`` (in place) by Fallback(C, Sequence(pre..., A))."""
@@ -300,6 +341,14 @@ def str_goal(domain: m.Domain, goal: m.GoalDecl) -> str:
     return str(make_fact(domain, goal.term, {}))
 
 
-def plan(domain: m.Domain, task: m.Task) -> PlanNode:
-    """Plan the task: a tree of PlanNode (before trimming and expansion)."""
-    return Planner(domain, task).run()
+def plan(domain: m.Domain, task: m.Task, warnings: list[Diagnostic] | None = None) -> PlanNode:
+    """Plan the task: a tree of PlanNode (before trimming and expansion).
+
+    Warnings (a preferred behavior skipped for want of a tagged object) are appended to
+    ``warnings`` when a list is given.
+    """
+    planner = Planner(domain, task)
+    root = planner.run()
+    if warnings is not None:
+        warnings.extend(planner.warnings)
+    return root

@@ -176,3 +176,30 @@ def test_planner_work_cap(monkeypatch):
     monkeypatch.setattr(plan_module, "MAX_PLAN_VISITS", 5)
     diags = errors_of(task("goal at(a, none, (0, 0, 0.1))"))
     assert "the planner gave up after 5 node visits" in diags[0].message and diags[0].line == 5
+
+
+def test_a_preferred_action_skipped_for_want_of_a_tagged_object_is_a_warning():
+    # tasks/peg.goal with its hole untagged used to plan grasp + reach without a word: the
+    # domain's insert needs a receptacle and the task then names none.
+    from pathlib import Path
+
+    from bebop_dsl.cli.common import nodes
+    from bebop_dsl.compiler import compile_texts
+
+    domain = Path("domains/robosuite.bdl").read_text()
+    goal = Path("tasks/peg.goal").read_text()
+    goal_line = goal.splitlines().index(next(l for l in goal.splitlines() if l.startswith("goal "))) + 1
+
+    def planned(goal_text):
+        warnings = []
+        doc = compile_texts(Sources("domains/robosuite.bdl", domain, "peg.goal", goal_text), None, warnings)
+        behaviors = {n["name"] for n in nodes(doc["root"]) if n["type"] == "action"}
+        return behaviors, warnings
+
+    behaviors, warnings = planned(goal)
+    assert "insert" in behaviors and warnings == []
+    behaviors, warnings = planned(goal.replace("object hole = hole receptacle", "object hole = hole"))
+    assert "insert" not in behaviors and "reach" in behaviors
+    assert [(w.severity, w.line, w.col) for w in warnings] == [("warning", goal_line, 6)]
+    assert "planned with `reach` instead of the preferred `insert`" in warnings[0].message
+    assert "`insert` needs a receptacle object for `h` and the task has none" in warnings[0].message
