@@ -32,7 +32,7 @@ from typing import Any, Callable
 
 from bebop_dsl.errors import BebopError, Diagnostic
 from bebop_dsl.optimizer import Optimizer, SearchSpace
-from bebop_dsl.optimizer.peers import PEERS, PeerUnavailable, make_peer, require
+from bebop_dsl.optimizer.peers import PEERS, PeerReplayError, PeerUnavailable, make_peer, require
 from bebop_dsl.runtime.policy import check_tree, summarize
 from bebop_dsl.tuning.cascade import cascade
 from bebop_dsl.tuning.config import TuneConfig, save_config
@@ -263,6 +263,10 @@ class Tuner:
                                          "the configuration; it cannot be resumed")])
         try:
             stage.optimizer.replay(record["params"], record["value"])
+        except PeerReplayError as err:  # the library proposes otherwise than it did (another version?)
+            raise BebopError([Diagnostic(str(self.journal.path), record["index"] + 2, 1,
+                                         f"evaluation {record['index']} cannot be replayed: {err}; the journal "
+                                         "is kept as it is, a new run folder starts afresh")]) from None
         except ValueError as err:  # parameters that are not this stage's, or outside their bounds
             raise BebopError([Diagnostic(str(self.journal.path), record["index"] + 2, 1,
                                          f"evaluation {record['index']} cannot be replayed: {err}")]) from None

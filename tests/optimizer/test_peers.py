@@ -59,3 +59,33 @@ def test_a_tuning_run_with_a_peer_resumes_exactly(name, tmp_path):
 
     assert proposals(tmp_path / "whole") == proposals(tmp_path / "part")
     assert len(proposals(tmp_path / "whole")) == 14
+
+
+SEQUENCE_SCRIPT = """
+import json, sys
+from tests.optimizer.test_peers import sequence
+print(json.dumps(sequence(sys.argv[1], int(sys.argv[2]))[1]))
+"""
+
+
+@pytest.mark.parametrize("name", PEERS)
+def test_a_peer_proposes_the_same_in_every_process_past_its_initial_design(name):
+    # SMAC3 returned its local search's start points in the order of a set of configurations,
+    # whose hashes Python salts per process: a run could not be resumed once the BO phase began.
+    import os
+    import subprocess
+    import sys
+
+    from tests.support.paths import ROOT
+
+    pytest.importorskip(LIBRARY[name])
+    n = 36  # SMAC3's Sobol design on SPACE is 10 per dimension after the defaults: 31 points
+
+    def run(hash_seed):
+        env = {**os.environ, "PYTHONHASHSEED": str(hash_seed)}
+        out = subprocess.run([sys.executable, "-c", SEQUENCE_SCRIPT, name, str(n)], cwd=ROOT, env=env,
+                             capture_output=True, text=True, check=True)
+        return json.loads(out.stdout.strip().splitlines()[-1])
+
+    first, second = run(1), run(2)
+    assert len(first) == n and first == second

@@ -5,6 +5,8 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from ..space import Categorical, Integer, Ordinal, Real
 from .base import PeerOptimizer, require
 
@@ -28,8 +30,11 @@ class SMACForest(PeerOptimizer):
         scenario = smac.Scenario(self._cs, deterministic=True, n_trials=10**9, seed=self.seed,
                                  output_directory=folder / "smac3")
         facade = smac.HyperparameterOptimizationFacade
+        maximizer = facade.get_acquisition_maximizer(scenario)
+        local_search = maximizer._local_search  # noqa: SLF001 - the facade's own, made reproducible
+        local_search.__class__ = _ordered_local_search(type(local_search))
         self._smac = facade(scenario, _never_called, initial_design=facade.get_initial_design(scenario),
-                            overwrite=True, logging_level=40)
+                            acquisition_maximizer=maximizer, overwrite=True, logging_level=40)
         self._info = None
         self._first = design_start == "defaults"
 
@@ -44,6 +49,23 @@ class SMACForest(PeerOptimizer):
     def _tell(self, params, value):
         self._smac.tell(self._info, self._trial_value(cost=-value))  # SMAC minimizes
         self._first = False
+
+
+def _ordered_local_search(local_search_class):
+    """SMAC3's local search in a fixed order.
+
+    SMAC3 2.4 gathers its local search's start points in a set of configurations, which hash
+    by their text: Python salts string hashes per process, so the same seed proposed other
+    points in another process once the BO phase began and no run could be resumed past it.
+    Sorting the start points by their vectors makes a seed give one run in every process.
+    """
+
+    class OrderedLocalSearch(local_search_class):
+        def _get_initial_points(self, *args, **kwargs):
+            points = super()._get_initial_points(*args, **kwargs)
+            return sorted(points, key=lambda config: tuple(np.nan_to_num(config.get_array(), nan=-1.0)))
+
+    return OrderedLocalSearch
 
 
 def _never_called(config, seed: int = 0) -> float:
