@@ -36,6 +36,7 @@ import argparse
 import json
 import subprocess
 import sys
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -125,6 +126,10 @@ def finished(run_dir: Path, budget_steps: int) -> bool:
     return True
 
 
+INTERRUPTED = 130  # bebop tune's exit status after Ctrl-C
+STOP = threading.Event()
+
+
 def run_one(task: str, method: str, rep: int, tree: Path, args) -> tuple[str, int, float]:
     run_dir = Path(args.runs) / task / method / f"rep{rep}"
     name = f"{task}/{method}/rep{rep}"
@@ -137,9 +142,13 @@ def run_one(task: str, method: str, rep: int, tree: Path, args) -> tuple[str, in
         command = bebop("tune", "--resume", str(run_dir), *budget, "--quiet")
     else:
         command = bebop("tune", str(tree), "--out", str(run_dir), "--seed", str(rep), *budget, *METHODS[method], "--quiet")
+    if STOP.is_set():  # an earlier run was interrupted: start no more
+        return name, INTERRUPTED, 0.0
     start = time.monotonic()
     with open(log, "a", encoding="utf-8") as f:
         code = subprocess.run(command, cwd=ROOT, stdout=f, stderr=subprocess.STDOUT).returncode
+    if code == INTERRUPTED:
+        STOP.set()
     return name, code, time.monotonic() - start
 
 
@@ -175,12 +184,22 @@ def main() -> int:
     trees = {task: compile_tree(task, Path(args.runs) / "trees", args.reuse) for task in tasks}
     # repetition-major order: every method gets its first repetition before any gets a third
     work = [(task, method, rep) for task in tasks for rep in range(args.reps) for method in methods]
-    failures = 0
-    with ThreadPoolExecutor(max_workers=max(args.jobs, 1)) as pool:
-        for name, code, seconds in pool.map(lambda w: run_one(*w, trees[w[0]], args), work):
-            status = "skipped (finished)" if seconds == 0.0 and code == 0 else ("ok" if code == 0 else f"exit {code}")
-            failures += code != 0
-            print(f"{name:<32} {status:<20} {seconds:8.0f} s", flush=True)
+    failures, interrupted = 0, False
+    try:
+        with ThreadPoolExecutor(max_workers=max(args.jobs, 1)) as pool:
+            for name, code, seconds in pool.map(lambda w: run_one(*w, trees[w[0]], args), work):
+                if seconds == 0.0:
+                    status = "skipped (finished)" if code == 0 else "not started"
+                else:
+                    status = "ok" if code == 0 else f"exit {code}, see {Path(args.runs) / name}.log"
+                failures += code != 0
+                interrupted |= code == INTERRUPTED
+                print(f"{name:<32} {status:<20} {seconds:8.0f} s", flush=True)
+    except KeyboardInterrupt:
+        interrupted = True
+    if interrupted:  # the tuners saved their journals; the same command resumes them
+        print("interrupted: finished evaluations are kept; run the same command again to resume", flush=True)
+        return INTERRUPTED
     return 1 if failures else 0
 
 
