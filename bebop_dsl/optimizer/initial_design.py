@@ -84,15 +84,21 @@ class CoordinateDesign:
     −1, +1, −2 and +2 prior stds (clipped to its range) instead of across the range. A carried
     solution is nearly right for the changed task; sweeping its values to the ends of their
     boxes spends the design on points its neighbourhood already rules out.
+
+    A screen sees each parameter alone; where two must move together (Nut's grasp and its
+    release height) it shows two partial gains. :meth:`pairs` follows it up with the pairwise
+    combinations of the best moves.
     """
 
     FRACTIONS = (0.0, 1.0, 0.25, 0.75)
     PRIOR_STEPS = (-1.0, 1.0, -2.0, 2.0)  # in prior stds, one round per entry as FRACTIONS
+    PAIRED = 4  # the dimensions whose best moves are combined in pairs: 6 points at most
 
     def __init__(self, space: SearchSpace, prior: GaussianPrior | None = None):
         self.space = space
         means = prior.means if prior is not None else {}
         self.points = [{**space.defaults(), **means}]
+        self.moved: list[int | None] = [None]  # the dimension each point moves (None: point 0)
         start = space.to_unit(self.points[0])
         seen = {start.tobytes()}
         for fraction, step in zip(self.FRACTIONS, self.PRIOR_STEPS):
@@ -107,9 +113,38 @@ class CoordinateDesign:
                 if u.tobytes() not in seen:
                     seen.add(u.tobytes())
                     self.points.append(space.from_unit(u))
+                    self.moved.append(j)
 
     def __len__(self) -> int:
         return len(self.points)
+
+    def pairs(self, value_of) -> list[dict]:
+        """The follow-up of the screen: point 0 with two dimensions at once at their best moves.
+
+        ``value_of(params)`` is the observed value of a design point (None if not observed).
+        A dimension's best move is its point with the highest value above point 0's; the
+        :attr:`PAIRED` dimensions with the best such moves are combined two by two, the pairs
+        with the highest summed values first. Empty until point 0 is observed.
+        """
+        base = value_of(self.points[0])
+        if base is None:
+            return []
+        best: dict[int, tuple[float, dict]] = {}
+        for point, j in zip(self.points[1:], self.moved[1:]):
+            value = value_of(point)
+            if value is not None and value > base and (j not in best or value > best[j][0]):
+                best[j] = (value, point)
+        top = sorted(best, key=lambda j: (-best[j][0], j))[:self.PAIRED]
+        combos = sorted(((a, b) for i, a in enumerate(top) for b in top[i + 1:]),
+                        key=lambda ab: (-(best[ab[0]][0] + best[ab[1]][0]), ab))
+        names = [d.name for d in self.space.dims]
+        out = []
+        for a, b in combos:
+            point = dict(self.points[0])
+            for j in (a, b):
+                point[names[j]] = best[j][1][names[j]]
+            out.append(point)
+        return out
 
     def params(self, k: int, rng: np.random.Generator) -> dict:
         """Design point number ``k`` (0-based) as a parameter dict."""

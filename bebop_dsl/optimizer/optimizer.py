@@ -14,6 +14,8 @@ One suggestion is:
 - until ``n_initial`` (default ``10 * D``) points have been suggested (or observed): a point of
   the initial design (:mod:`.initial_design`; point 0 is the space's defaults unless
   ``design_start="random"``);
+- after a coordinate design: its follow-up pairs, the best moves of the screen two at a time
+  (:meth:`~.initial_design.CoordinateDesign.pairs`), each unless evaluated already;
 - afterwards: fit the extra-trees surrogate (:mod:`.surrogate`) on all observations, build the
   expected improvement over the best observed reward (:mod:`.acquisition`), weighted by the prior
   when priors are given, maximize it by local search (:mod:`.maximizer`) and return the best
@@ -217,6 +219,9 @@ class Optimizer:
         # but no more design once enough data exist, and never fit a model on fewer than 2 points.
         if (k < self.n_initial and n < self.n_initial) or n < 2:
             return self._design.params(k, rng)
+        follow_up = self._next_pair()
+        if follow_up is not None:
+            return follow_up
 
         X = np.array(self._X + [x for x, _ in self._pending])
         y = np.array(self._y + [v for _, v in self._pending])
@@ -238,6 +243,26 @@ class Optimizer:
             if self.space.to_unit(self.space.from_unit(x)).tobytes() not in seen:
                 return self.space.from_unit(x)
         return self.space.from_unit(self.space.sample_unit(rng, 1)[0])
+
+    def _next_pair(self) -> dict | None:
+        """The first of a coordinate screen's pairs (:meth:`CoordinateDesign.pairs`) that is
+        neither observed nor pending; None when there is none (then BO goes on)."""
+        if not isinstance(self._design, CoordinateDesign):
+            return None
+        X = np.array(self._X)
+        taken = np.array(self._X + [x for x, _ in self._pending])
+
+        def matches(points, params):  # the journal keeps 13 digits: compare with a tolerance
+            return np.flatnonzero(np.all(np.abs(points - self.space.to_unit(params)) < 1e-9, axis=1))
+
+        def value_of(params):
+            hits = matches(X, params)
+            return self._y[hits[0]] if hits.size else None
+
+        for point in self._design.pairs(value_of):
+            if not matches(taken, point).size:
+                return dict(point)
+        return None
 
     # -- persistence -----------------------------------------------------------------------------
     def state_dict(self) -> dict:

@@ -238,6 +238,38 @@ def test_the_coordinate_design_moves_one_parameter_at_a_time_from_the_defaults()
     assert opt.n_initial == len(points) == 11  # y's and n's quarter points are their defaults: listed once
 
 
+def test_after_the_coordinate_screen_the_best_moves_are_tried_two_at_a_time():
+    """Nut is solved when the grasp and the release height both move: the screen sees two
+    partial gains, each alone short of success. The pairs of the best moves come right after
+    the screen, best summed values first, then BO; a resumed run proposes the same."""
+    from bebop_dsl.optimizer import Optimizer, Real, SearchSpace
+
+    space = SearchSpace([Real(name, -1, 1, default=0.0) for name in ("a", "b", "c", "d", "e")])
+
+    def reward(p):  # a and b must both be near 1; c helps a little; d and e do nothing
+        return (p["a"] > 0.6) + (p["b"] > 0.6) + 3 * (p["a"] > 0.6 and p["b"] > 0.6) + 0.2 * (p["c"] > 0.6)
+
+    opt = Optimizer(space, seed=0, design="coordinate")
+    seen = []
+    for _ in range(opt.n_initial + 3):
+        p = opt.suggest()
+        opt.observe(p, reward(p))
+        seen.append(p)
+    after = seen[opt.n_initial:]
+    # the best move of each of a, b, c is 1.0 (its end, the first listed); a + b first
+    assert after[0] == {"a": 1.0, "b": 1.0, "c": 0.0, "d": 0.0, "e": 0.0} and reward(after[0]) == 5
+    assert [sorted(k for k in p if p[k] != 0.0) for p in after[1:3]] == [["a", "c"], ["b", "c"]]
+    resumed = Optimizer(space, seed=0, design="coordinate")
+    for p in seen[:opt.n_initial + 1]:
+        resumed.replay(p, reward(p))
+    assert resumed.suggest() == seen[opt.n_initial + 1]
+    # no dimension better than point 0 alone: no pairs, BO straight away
+    flat = Optimizer(space, seed=0, design="coordinate")
+    for _ in range(flat.n_initial):
+        flat.observe(flat.suggest(), 0.0)
+    assert flat._next_pair() is None
+
+
 def test_with_priors_the_coordinate_design_screens_around_the_prior_means():
     """Values carried by `compile --reuse` are nearly right for the changed task: the design
     moves each one by ±1 and ±2 prior stds (clipped to its range), not to the ends of its box;
