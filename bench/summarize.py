@@ -81,6 +81,9 @@ SNAPSHOTS: dict[tuple[str, str], tuple[str, str, bool]] = {
     # learnable, the rest on 21fcd47 (--commit); their trees are the same on 21fcd47
     ("door", "bebop-scratch-d70dcce"): ("bebop-scratch", "d70dcce", False),
     ("cleanup", "bebop-scratch-8f16063"): ("bebop-scratch", "8f16063", False),
+    # Nut: the screen's pairs (6292c32), and SMAC3 once its runs could resume (4fba392); same tree as 21fcd47
+    ("nut", "bebop-scratch-6292c32"): ("bebop-scratch", "6292c32", False),
+    ("nut", "smac-4fba392"): ("smac", "4fba392", False),
 }
 
 LEGEND = (
