@@ -224,7 +224,7 @@ class Planner:
                 lit = e.id if isinstance(e, m.Name) else literal_value(e)
                 if normalize(lit, cond_arg.type.kind) != value:
                     return None, "", False
-        problem = self.unsuitable(decl, binding)  # the fact's own objects first
+        problem = self.unsuitable(decl, binding)  # helpers found below carry their tags already
         if problem:
             return None, problem, False
         for a in decl.args:
@@ -240,9 +240,6 @@ class Planner:
                 binding[a.name] = normalize(literal_value(a.default), a.type.kind)
             else:
                 return None, f"`{decl.name}` cannot tell which `{a.name}` to use", False
-        problem = self.unsuitable(decl, binding)
-        if problem:
-            return None, problem, False
         return {a.name: binding[a.name] for a in decl.args}, "", False
 
     def unsuitable(self, decl: m.BehaviorDecl, binding: dict) -> str:
