@@ -218,7 +218,7 @@ class Planner:
             e = bound[cond_arg.name]
             if isinstance(e, m.Name) and e.id in arg_decls:
                 if e.id in binding and binding[e.id] != value:
-                    return None, ""
+                    return None, "", False
                 binding[e.id] = value
             else:
                 lit = e.id if isinstance(e, m.Name) else literal_value(e)
