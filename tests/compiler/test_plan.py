@@ -88,6 +88,22 @@ action teleport(o: object, rel: frame, target: vec3)
     assert "reach" in shape(doc["root"])
 
 
+def test_a_post_condition_naming_one_argument_twice_binds_only_equal_values():
+    # `hover` fits at(o, rel, target) only where o and rel are one object; for at(a, b, ...)
+    # its match must fail cleanly (it once returned a malformed result here and crashed).
+    domain_text = SMALL_DOMAIN + """
+action hover(o: object graspable, target: vec3)
+    pre grasped(o)
+    post at(o, o, target)
+    cost 0.5
+    run move(frame = o, offset = target)
+"""
+    doc = compile_small(task("goal at(a, b, (0, 0, 0.1))"), domain_text)
+    assert shape(doc["root"]) == "f(at a b (0, 0, 0.1), s(grasp a, reach a b (0, 0, 0.1)))"
+    doc = compile_small(task("goal at(a, a, (0, 0, 0.1))"), domain_text)
+    assert shape(doc["root"]) == "f(at a a (0, 0, 0.1), s(grasp a, hover a (0, 0, 0.1)))"
+
+
 def test_unsatisfiable_goal_says_why():
     diags = errors_of(task("goal grasped(b)", objects="object b = b"))
     assert len(diags) == 1
