@@ -39,6 +39,7 @@ import stat
 from pathlib import Path
 from typing import IO, Any, Iterable
 
+from bebop_dsl.bounds import wilson
 from bebop_dsl.errors import BebopError, Diagnostic, read_text
 from bebop_dsl.files import write_file
 from bebop_dsl.jsonfile import parse_json
@@ -51,7 +52,7 @@ from bebop_dsl.tuning.records import (Batch, BatchResult, Candidate, Evaluation,
                                       RecordError, SeedOutcome, SuccessRate, Summary, Timing, Validation)
 from bebop_dsl.yamlfile import parse_settings
 
-__all__ = ["RunFolder", "CurveBuilder", "curve_rows", "steps_to_solved", "best_evaluation", "tuned_tree",
+__all__ = ["RunFolder", "CurveBuilder", "curve_rows", "steps_to_solved", "best_evaluation", "final_rank", "tuned_tree",
            "plot_curve", "write_json", "SOLVED", "CURVE_COLUMNS", "JournalContents", "Record", "RecordError",
            "Header", "Evaluation", "Validation", "SeedOutcome", "Timing", "Batch", "BatchResult", "Summary",
            "Candidate", "SuccessRate", "HeldOut"]
@@ -113,12 +114,28 @@ def steps_to_solved(records: Iterable[Evaluation]) -> tuple[int, int] | None:
     return None
 
 
+def final_rank(record: Evaluation) -> float:
+    """How a validated record ranks for the final tree: the 95 % Wilson lower bound of its
+    validation and confirmation episodes pooled. A tree's training reward, from a few training
+    episodes, picks which trees are validated; it does not pick the final one, since a later,
+    luckier reward would replace a tree that held on 120 seeds by one that holds on fewer. The
+    bound rather than the rate, so 20 of 20 does not outrank 111 of 120."""
+    successes, episodes = record.validation.successes, record.validation.episodes
+    if record.confirmation is not None:
+        successes += record.confirmation.successes
+        episodes += record.confirmation.episodes
+    return wilson(successes, episodes)[0]
+
+
 def best_evaluation(records: list[Evaluation]) -> Evaluation | None:
-    """The record of the best tree so far: the last validated one (validation follows every new
-    best of the whole tree), else the best-scoring one (a run not validated yet), else None."""
-    validated = [r for r in records if r.validation is not None]
-    if validated:
-        return validated[-1]
+    """The record of the final tree: the validated one of the highest :func:`final_rank` (the
+    later one on a tie), else the best-scoring one (a run not validated yet), else None."""
+    best = None
+    for record in records:
+        if record.validation is not None and (best is None or final_rank(record) >= final_rank(best)):
+            best = record
+    if best is not None:
+        return best
     return max(records, key=lambda r: r.value) if records else None
 
 

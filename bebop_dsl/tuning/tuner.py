@@ -3,11 +3,13 @@
 The loop (one iteration = one parameter set):
 
     suggest → fill into the tree → training episodes (adaptive 3..20) → observe the mean
-    → if it is the best so far: validation on the 20 validation seeds
+    → if its training reward is the best so far: validation on the 20 validation seeds
     → if that passes (protocol confirmed): the confirmation seeds → journal the record
 
-and when the run ends, the final tree on the held-out seeds (``heldout.json``). Which seeds
-each set is, is :mod:`.evaluation`'s; what "solved" means, docs/method.md.
+The final tree is the validated one that did best on its validation (and confirmation) seeds
+(:func:`~.run_folder.final_rank`); when the run ends, it is played on the held-out seeds
+(``heldout.json``). Which seeds each set is, is :mod:`.evaluation`'s; what "solved" means,
+docs/method.md.
 
 Everything the loop knows is in the journal (`journal.jsonl`), so `--resume` rebuilds the
 optimizer by replaying the finished evaluations and proposes exactly what an uninterrupted
@@ -50,7 +52,8 @@ from bebop_dsl.tuning.evaluation import (EvaluationStrategy, evaluate_training, 
                                          training_seed)
 from bebop_dsl.tuning.executor import Executor, make_executor
 from bebop_dsl.tuning.run_folder import (SOLVED, Batch, BatchResult, Candidate, CurveBuilder, Evaluation, Header,
-                                         HeldOut, Record, RunFolder, Summary, Timing, Validation)
+                                         HeldOut, Record, RunFolder, Summary, Timing, Validation,
+                                         final_rank)
 
 # Settings a resumed run may change: they decide when to stop (or what the final tree is played
 # on once it has), not what is proposed.
@@ -119,8 +122,9 @@ class TuneState:
     steps: int = 0
     elapsed: float = 0.0
     best_value: float | None = None
-    best_values: dict[str, Any] = field(default_factory=dict)  # full tree, all learnable params
-    best_validation: Validation | None = None
+    best_values: dict[str, Any] = field(default_factory=dict)  # the final tree's, all learnable params
+    best_record: Evaluation | None = None  # the final tree's: validated, of the highest final_rank
+    best_validation: Validation | None = None  # best_record's
     steps_to_solved: int | None = None  # the paper's rule: the first validation ≥ 95 %
     candidates: list[Candidate] = field(default_factory=list)  # new bests played on the confirmation seeds
     confirmed: Candidate | None = None  # the first confirmed at 95 % (validation and confirmation)
@@ -365,9 +369,13 @@ class Tuner:
         final_stage = len(self.stages) == len(self.stage_trees)
         if final_stage and (s.best_value is None or record.value > s.best_value):
             s.best_value = record.value
-            s.best_values = self._full_values(record.params)
+            if s.best_record is None:  # not validated yet (a record of an older run)
+                s.best_values = self._full_values(record.params)
         if record.validation is not None:
-            s.best_validation = record.validation
+            if s.best_record is None or final_rank(record) >= final_rank(s.best_record):
+                s.best_record = record
+                s.best_values = self._full_values(record.params)
+                s.best_validation = record.validation
             if s.steps_to_solved is None and record.validation.success_rate >= SOLVED:
                 s.steps_to_solved = s.steps
         if record.confirmation is not None:

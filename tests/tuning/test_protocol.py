@@ -14,7 +14,7 @@ from bebop_dsl.cli.tune import summary_lines
 from bebop_dsl.errors import BebopError
 from bebop_dsl.bounds import describe, wilson
 from bebop_dsl.tuning.config import TuneConfig
-from bebop_dsl.tuning.evaluation import CONFIRMATION_SEED, HELDOUT_SEED
+from bebop_dsl.tuning.evaluation import CONFIRMATION_SEED, HELDOUT_SEED, VALIDATION_SEED
 from bebop_dsl.tuning.run_folder import RunFolder
 from bebop_dsl.tuning.tuner import Tuner
 from tests.support.paths import FIXTURES
@@ -118,6 +118,38 @@ def test_a_later_best_may_be_confirmed(tmp_path):
     assert (figure["low"], figure["high"]) == pytest.approx(wilson(10, 10))
     assert f"solved: {describe(10, 10, figure['low'])} on 10 fresh seeds after {candidates[1]['steps']:,} training " \
            "steps" in summary_lines(summary)
+
+
+class LaterValidationsFail(SeedRangeToy):
+    """The toy world, except that on the validation seeds the first validation succeeds and
+    every later one fails: a later new best, by its training reward, fails its validation."""
+
+    def __init__(self, tree):
+        super().__init__(tree, VALIDATION_SEED, VALIDATION_SEED + 20)
+        self.passes = 20
+
+    def success(self):
+        if self.low <= self.seed < self.high:
+            self.passes -= 1
+            return self.passes >= 0
+        return super().success()
+
+
+def test_the_final_tree_is_the_best_validated_not_the_last_new_best(tmp_path):
+    """A bin-picking run chose a tree of 40 % validation success as its final tree, over one of
+    100 % validation and 91 % on 100 fresh seeds, because its training reward was higher; the held-out
+    success was then 33 %."""
+    tree = toy_tree()
+    summary = Tuner(tree, tmp_path / "run", config(protocol="paper", stop_success=None, design="random"),
+                    backend=LaterValidationsFail(tree)).run()
+    validated = [r for r in journal(tmp_path / "run") if r.validation is not None]
+    assert len(validated) >= 2 and validated[0].validation.success_rate == 1.0
+    assert validated[-1].validation.success_rate == 0.0  # the last new best by training reward
+    assert validated[-1].value > validated[0].value
+    assert summary["best_params"] == {**summary["best_params"], **validated[0].params}
+    assert summary["best_validation"]["success_rate"] == 1.0
+    assert RunFolder(tmp_path / "run").read_best() == summary["best_params"]
+    assert RunFolder(tmp_path / "run").read_heldout().params == summary["best_params"]
 
 
 def test_the_paper_protocol_stops_on_validation_alone(tmp_path):
