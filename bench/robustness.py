@@ -1,0 +1,163 @@
+"""Robustness sweeps of tuned trees, as data: run them and tabulate them into RESULTS.md.
+
+    python bench/robustness.py run bench/robustness/sweeps.yaml --runs-root RUNS --out RUNS/robustness
+    python bench/robustness.py table bench/robustness/sweeps.yaml --out RUNS/robustness
+
+The sweeps file names, per sweep, the run folder whose final tree is swept (relative to
+``--runs-root``: a benchmark suite's run, e.g. ``seven/lift/bebop-scratch/rep0``), the
+perturbation file (docs/robustness.md) and whether the open loop is played beside:
+
+    episodes: 100                      # held-out seeds from 50000, the same for every level
+    sweeps:
+      - {name: lift-knockout, run: seven/lift/bebop-scratch/rep0, perturb: bench/robustness/knockout-lift.yaml,
+         open_loop: true}
+
+``run`` calls ``bebop robustness RUN/tuned.json --perturb FILE --episodes N -o OUT/<name>`` for
+each sweep that has no robustness.json yet (a sweep is the unit that is resumed: one stopped
+half-way is played again). ``table`` writes the section between ``<!-- robustness -->`` and
+``<!-- /robustness -->`` of bench/RESULTS.md: per sweep, one line per level and loop with the
+successes, the Wilson 95 % interval, the mean steps, how many episodes a disturbance happened
+in, and the failures by reason; and copies each sweep's plot beside RESULTS.md
+(robustness-<name>.png). A sweep not run yet is listed as such.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parent.parent
+RESULTS = ROOT / "bench" / "RESULTS.md"
+BEGIN, END = "<!-- robustness -->", "<!-- /robustness -->"
+REASONS = ("fault", "livelock", "violated", "lost", "horizon", "tree failure", "unsolved")
+DISTURBANCES = {"displace", "pull", "move_target", "push_arm"}
+
+
+def load_sweeps(path: Path) -> dict:
+    """The sweeps file, checked: a list of sweeps with a unique name, a run and a perturbation file."""
+    data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    if not isinstance(data, dict) or not isinstance(data.get("sweeps"), list) or not data["sweeps"]:
+        raise SystemExit(f"{path}: error: expected a mapping with a non-empty list `sweeps`")
+    episodes = data.get("episodes", 100)
+    if not isinstance(episodes, int) or isinstance(episodes, bool) or episodes < 1:
+        raise SystemExit(f"{path}: error: `episodes` is a whole number ≥ 1")
+    names = set()
+    for i, sweep in enumerate(data["sweeps"]):
+        if not isinstance(sweep, dict) or not {"name", "run", "perturb"} <= set(sweep):
+            raise SystemExit(f"{path}: error: sweep {i + 1} needs `name`, `run` and `perturb`")
+        unknown = set(sweep) - {"name", "run", "perturb", "open_loop", "title"}
+        if unknown:
+            raise SystemExit(f"{path}: error: sweep {sweep['name']!r}: unknown key(s) {', '.join(sorted(unknown))}")
+        if sweep["name"] in names:
+            raise SystemExit(f"{path}: error: sweep name {sweep['name']!r} is used twice")
+        names.add(sweep["name"])
+    return {"episodes": episodes, "sweeps": data["sweeps"]}
+
+
+def run(sweeps: dict, runs_root: Path, out: Path) -> int:
+    failures = 0
+    for sweep in sweeps["sweeps"]:
+        folder = out / sweep["name"]
+        if (folder / "robustness.json").exists():
+            print(f"{sweep['name']:<28} skipped (done)", flush=True)
+            continue
+        tree = runs_root / sweep["run"] / "tuned.json"
+        if not tree.exists():
+            print(f"{sweep['name']:<28} not run: {tree} does not exist (run its suite first)", flush=True)
+            failures += 1
+            continue
+        command = [sys.executable, "-m", "bebop_dsl", "robustness", str(tree), "--perturb", str(ROOT / sweep["perturb"]),
+                   "--episodes", str(sweeps["episodes"]), "-o", str(folder)]
+        if sweep.get("open_loop"):
+            command.append("--open-loop")
+        folder.mkdir(parents=True, exist_ok=True)
+        with open(folder / "sweep.log", "w", encoding="utf-8") as log:
+            code = subprocess.run(command, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT).returncode
+        print(f"{sweep['name']:<28} exit {code}", flush=True)
+        failures += code != 0
+    return 1 if failures else 0
+
+
+def _level(value: float) -> str:
+    return f"{value:g}"
+
+
+def sweep_table(document: dict) -> list[str]:
+    """One markdown line per level and loop of a robustness.json."""
+    by_row: dict[tuple, list[dict]] = {}
+    for episode in document["episodes"]:
+        by_row.setdefault((episode["perturbation"], episode["level"], episode["mode"]), []).append(episode)
+    lines = ["| perturbation | level | loop | success | 95 % interval | mean steps | disturbed | "
+             + " | ".join(REASONS) + " |",
+             "|---|---|---|---|---|---|---|" + "---|" * len(REASONS)]
+    for row in document["rows"]:
+        episodes = by_row.get((row["perturbation"], row["level"], row["mode"]), [])
+        disturbed = (f"{sum(1 for e in episodes if e.get('disturbances'))}"
+                     if row["kind"] in DISTURBANCES and not row["nominal"] else "")
+        level = _level(row["level"]) + (" (nominal)" if row["nominal"] else "")
+        lines.append(f"| {row['perturbation']} | {level} | {row['mode']} | {row['successes']}/{row['episodes']} "
+                     f"({row['success_rate']:.0%}) | {row['wilson_low']:.2f}–{row['wilson_high']:.2f} | "
+                     f"{row['mean_steps']:.1f} | {disturbed} | "
+                     + " | ".join(str(row["reasons"][r]) for r in REASONS) + " |")
+    return lines
+
+
+def table(sweeps: dict, out: Path, results: Path = RESULTS) -> str:
+    """The robustness section of RESULTS.md, written between its markers; returned too."""
+    parts = []
+    for sweep in sweeps["sweeps"]:
+        path = out / sweep["name"] / "robustness.json"
+        title = sweep.get("title", sweep["name"])
+        if not path.exists():
+            parts += [f"### {title}", "", f"Not run yet (`{sweep['run']}`, `{sweep['perturb']}`).", ""]
+            continue
+        document = json.loads(path.read_text(encoding="utf-8"))
+        seeds = document["seeds"]
+        parts += [f"### {title}", "",
+                  f"The final tree of `{sweep['run']}` (task `{document['task']}`, backend {document['backend']}), "
+                  f"`{sweep['perturb']}`, {seeds['episodes']} seeds from {seeds['first']} per level"
+                  + (", the open loop beside" if document["open_loop"] else "") + ".", ""]
+        parts += sweep_table(document)
+        plot = out / sweep["name"] / "robustness.png"
+        if plot.exists():
+            name = f"robustness-{sweep['name']}.png"
+            shutil.copyfile(plot, results.parent / name)
+            parts += ["", f"![{title}]({name})"]
+        parts.append("")
+    section = "\n".join(parts).rstrip()
+    text = results.read_text(encoding="utf-8")
+    block = f"{BEGIN}\n{section}\n{END}"
+    if BEGIN in text and END in text and text.index(BEGIN) < text.index(END):
+        text = text[: text.index(BEGIN)] + block + text[text.index(END) + len(END):]
+    else:
+        text = text.rstrip() + "\n\n" + block + "\n"
+    results.write_text(text, encoding="utf-8")
+    return section
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    commands = parser.add_subparsers(dest="command", required=True)
+    run_parser = commands.add_parser("run", help="play every sweep not played yet")
+    run_parser.add_argument("sweeps", type=Path)
+    run_parser.add_argument("--runs-root", type=Path, required=True, help="the folder of the suites' run folders")
+    run_parser.add_argument("--out", type=Path, required=True, help="the folder of the sweeps' outputs")
+    table_parser = commands.add_parser("table", help="write the robustness section of RESULTS.md")
+    table_parser.add_argument("sweeps", type=Path)
+    table_parser.add_argument("--out", type=Path, required=True)
+    table_parser.add_argument("--results", type=Path, default=RESULTS)
+    args = parser.parse_args(argv)
+    sweeps = load_sweeps(args.sweeps)
+    if args.command == "run":
+        return run(sweeps, args.runs_root, args.out)
+    print(table(sweeps, args.out, args.results))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
