@@ -450,6 +450,7 @@ class RunResult:
     validation_success: float | None = None  # the final tree on the validation seeds
     validation_steps: float | None = None    # its mean episode length there
     wall_seconds: float | None = None        # the run's wall time, its held-out episodes left out
+    confirmed: SuccessRate | None = None     # the solved tree on the confirmation seeds
 
     @property
     def steps_score(self) -> float | None:
@@ -487,7 +488,8 @@ def read_run(folder: Path, rep: int) -> RunResult:
     steps = None if best is None or not best.seeds else float(np.mean([s.steps for s in best.seeds]))
     return RunResult(rep, state, train, protocol, config.get("budget_steps"), summary.training_steps, solved_at,
                      summary.steps_to_95, heldout, run.read_curve(), commits,
-                     None if best is None else best.success_rate, steps, summary.wall_seconds)
+                     None if best is None else best.success_rate, steps, summary.wall_seconds,
+                     summary.confirmed.confirmation if summary.confirmed is not None else None)
 
 
 def read_suite_runs(suite: Suite, runs: Path) -> dict[tuple[str, str], list[RunResult]]:
@@ -586,9 +588,22 @@ def row_markdown(task: str, method: str, results: list[RunResult]) -> str:
     heldout = ", ".join(_bound(r.heldout) if r.heldout is not None and r.state == "finished" else "—" for r in results)
     paper_text = ", ".join(_steps(r.paper_solved_at) for r in paper) if paper else "—"
     wall = ", ".join("—" if r.wall_seconds is None else f"{r.wall_seconds:,.0f}" for r in done) or "—"
+    confirmed = ", ".join(_confirmed(r) for r in done) or "—"
     return (f"| {task} | {method} | {', '.join(protocols) or '—'} | {runs} | {_seeds(results)} | "
             f"{len(done) - unsolved}/{len(done)} | {mean} | {', '.join(_per_run(r) for r in results)} | "
-            f"{paper_text} | {heldout} | {_heldout_pooled(results)} | {wall} |")
+            f"{paper_text} | {confirmed} | {heldout} | {_heldout_pooled(results)} | {wall} |")
+
+
+def _confirmed(result: RunResult) -> str:
+    """The solved tree's confirmation figure with its Wilson interval, and whether the final
+    tree's held-out success lies inside it (✓) or not (✗); — for a run not confirmed."""
+    rate = result.confirmed
+    if rate is None:
+        return "—"
+    text = f"{_percent(rate.rate)} [{math.floor(rate.low * 100 + 1e-9):.0f}, {math.ceil(rate.high * 100 - 1e-9):.0f}]"
+    if result.heldout is not None:
+        text += " ✓" if rate.low - 1e-9 <= result.heldout.rate <= rate.high + 1e-9 else " ✗"
+    return text
 
 
 def aggregate_markdown(suite: Suite, table: dict[tuple[str, str], list[RunResult]]) -> str:
@@ -619,7 +634,8 @@ LEGEND = (
     "*steps to 95 %*: training steps until the run was solved by its protocol (*confirmed*: a new best at ≥ 95 % "
     "on the validation seeds and again on the confirmation seeds; *paper*: ≥ 95 % on the validation seeds); an "
     "unsolved run counts at its budget, so a mean or IQM over one is a lower bound (≥). *paper's rule*: the same "
-    "runs' steps to 95 % on the validation seeds alone. *held-out*: the final tree of each run on the held-out "
+    "runs' steps to 95 % on the validation seeds alone. *confirmed*: the solved tree on the 100 confirmation seeds "
+    "with its Wilson 95 % interval; ✓ when the final tree's held-out success lies inside it, ✗ when not. *held-out*: the final tree of each run on the held-out "
     "seeds, disjoint from every training, validation and confirmation seed, with the Wilson 95 % lower bound "
     "(rounded down); pooled: all repetitions' episodes together. A *stopped* run (interrupted, not finished) is "
     "shown but left out of every figure. Across tasks: the interquartile mean over every finished run, and a "
@@ -681,8 +697,9 @@ def section_markdown(suite: Suite, table: dict[tuple[str, str], list[RunResult]]
     return "\n".join([
         *header, "",
         "| task | method | protocol | finished runs | training seeds | solved | steps to 95 % (mean) | per run | "
-        "paper's rule, per run | held-out success per run | held-out, pooled | wall time per run [s] |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "paper's rule, per run | confirmed [95 % CI], per run | held-out success per run | held-out, pooled | "
+        "wall time per run [s] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
         *rows, "",
         "Across tasks:", "",
         aggregate_markdown(suite, table), "",

@@ -80,8 +80,9 @@ def runs(tmp_path):
     """a: solved at 100, 200, 300; b: 400, 500 and one unsolved at the budget (1,003 steps used).
     random: a solved once, then unsolved, then stopped (interrupted at 250); b unsolved thrice."""
     root = tmp_path / "runs"
-    plan = {("a", "bebop-scratch"): [dict(solved_at=100, heldout=(97, 100)), dict(solved_at=200, heldout=(100, 100)),
-                                     dict(solved_at=300, heldout=(90, 100))],
+    plan = {("a", "bebop-scratch"): [dict(solved_at=100, heldout=(97, 100), confirmation=(99, 100)),
+                                     dict(solved_at=200, heldout=(100, 100), confirmation=(100, 100)),
+                                     dict(solved_at=300, heldout=(90, 100), confirmation=(100, 100))],
             ("b", "bebop-scratch"): [dict(solved_at=400, heldout=(95, 100)), dict(solved_at=500, heldout=(99, 100)),
                                      dict(heldout=(40, 100))],
             ("a", "random"): [dict(solved_at=600, paper_solved_at=450, heldout=(80, 100)), dict(heldout=(10, 100)),
@@ -115,10 +116,13 @@ def test_a_row_gives_protocol_seeds_steps_and_held_out_success_with_its_bound(su
     a = rows(section)[("a", "bebop-scratch")]
     assert a[2] == "confirmed" and a[3] == "3/3" and a[4] == "100,000, 200,000, 300,000"
     assert a[5] == "3/3" and a[6] == "200" and a[7] == "100, 200, 300"
+    # the confirmation figure's interval, and whether the held-out figure lies inside it: 97 % in
+    # [94, 100] of 99/100 does, 90 % is below [96, 100] of 100/100
+    assert a[9] == "99 % [94, 100] ✓, 100 % [96, 100] ✓, 100 % [96, 100] ✗"
     low = int(wilson(97, 100)[0] * 100)  # rounded down: 91
-    assert a[9].startswith(f"97 % (≥ {low} %)") and low == 91
+    assert a[10].startswith(f"97 % (≥ {low} %)") and low == 91
     pooled = wilson(97 + 100 + 90, 300)[0]
-    assert a[10] == f"96 % (≥ {int(pooled * 100)} %) of 300"
+    assert a[11] == f"96 % (≥ {int(pooled * 100)} %) of 300"
     # an unsolved run counts at its budget, and the mean over it is a lower bound
     b = rows(section)[("b", "bebop-scratch")]
     assert b[5] == "2/3" and b[6] == "≥ 633" and b[7] == "400, 500, ≥ 1,000"

@@ -27,7 +27,7 @@ from bebop_dsl.tuning.config import TuneConfig
 from bebop_dsl.tuning.evaluation import evaluate_training, score
 from bebop_dsl.tuning.executor import SerialExecutor
 from bebop_dsl.runtime.policy import summarize
-from bebop_dsl.tuning.run_folder import (SOLVED, CurveBuilder, Evaluation, Header, RunFolder, SeedOutcome,
+from bebop_dsl.tuning.run_folder import (SOLVED, Candidate, CurveBuilder, Evaluation, Header, RunFolder, SeedOutcome,
                                          SuccessRate, Summary, Validation)
 from bebop_dsl.tuning.tuner import evaluation_strategy, tree_digest
 from tests.support.paths import FIXTURES
@@ -116,12 +116,14 @@ def make_toy_run(out_dir: str | Path, evaluations: int = 30, *, seed: int = 0, v
 def make_figures_run(out_dir: str | Path, *, seed: int = 0, budget: int = 1000, solved_at: int | None = None,
                      paper_solved_at: int | None = None, training_steps: int | None = None,
                      heldout: tuple[int, int] | None = None, protocol: str = "confirmed", stopped: str | None = None,
-                     train_seed: int | None = None, validation_steps: list[int] | None = None) -> Path:
+                     train_seed: int | None = None, validation_steps: list[int] | None = None,
+                     confirmation: tuple[int, int] | None = None) -> Path:
     """A run folder with chosen figures and no episodes, for the benchmark table's tests: the
     toy tree, config.yaml and the journal's header (repetition ``seed``), a two-point curve and
     summary.json saying it was solved at ``solved_at`` steps (None: not, and it used
     ``training_steps``), with ``heldout`` (successes, episodes) on the held-out seeds and, given
-    ``validation_steps``, a best validation of one successful episode of each length;
+    ``validation_steps``, a best validation of one successful episode of each length; given
+    ``confirmation`` (successes, episodes), the solved tree's confirmation figure;
     ``stopped="interrupted"`` makes it a stopped run."""
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
@@ -149,6 +151,8 @@ def make_figures_run(out_dir: str | Path, *, seed: int = 0, budget: int = 1000, 
             episodes=len(validation_steps), success_rate=1.0, mean_dense_reward=1.0,
             seeds=tuple(SeedOutcome(1337 + i, True, 1.0, n, "success") for i, n in enumerate(validation_steps))),
         steps_to_95=paper, best_params={}, protocol=protocol, steps_to_confirmed=confirmed,
+        confirmed=None if confirmation is None or confirmed is None else Candidate(
+            1, confirmed, SuccessRate.of(20, 20, 1337), SuccessRate.of(confirmation[0], confirmation[1], 20_000)),
         heldout=SuccessRate.of(heldout[0], heldout[1], 50_000) if heldout else None))
     return out
 
