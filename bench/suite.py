@@ -600,7 +600,10 @@ def _confirmed(result: RunResult) -> str:
     rate = result.confirmed
     if rate is None:
         return "—"
-    text = f"{_percent(rate.rate)} [{math.floor(rate.low * 100 + 1e-9):.0f}, {math.ceil(rate.high * 100 - 1e-9):.0f}]"
+    # the bounds rounded inward to 0.1 %: a whole-percent held-out figure then lies inside the
+    # printed interval exactly when it lies inside the interval
+    low, high = math.ceil(rate.low * 1000 - 1e-9) / 10, math.floor(rate.high * 1000 + 1e-9) / 10
+    text = f"{_percent(rate.rate)} [{low:.1f}, {high:.1f}]"
     if result.heldout is not None:
         text += " ✓" if rate.low - 1e-9 <= result.heldout.rate <= rate.high + 1e-9 else " ✗"
     return text

@@ -117,8 +117,8 @@ def test_a_row_gives_protocol_seeds_steps_and_held_out_success_with_its_bound(su
     assert a[2] == "confirmed" and a[3] == "3/3" and a[4] == "100,000, 200,000, 300,000"
     assert a[5] == "3/3" and a[6] == "200" and a[7] == "100, 200, 300"
     # the confirmation figure's interval, and whether the held-out figure lies inside it: 97 % in
-    # [94, 100] of 99/100 does, 90 % is below [96, 100] of 100/100
-    assert a[9] == "99 % [94, 100] ✓, 100 % [96, 100] ✓, 100 % [96, 100] ✗"
+    # [94.6, 99.8] of 99/100 does, 90 % is below [96.4, 100.0] of 100/100
+    assert a[9] == "99 % [94.6, 99.8] ✓, 100 % [96.4, 100.0] ✓, 100 % [96.4, 100.0] ✗"
     low = int(wilson(97, 100)[0] * 100)  # rounded down: 91
     assert a[10].startswith(f"97 % (≥ {low} %)") and low == 91
     pooled = wilson(97 + 100 + 90, 300)[0]
