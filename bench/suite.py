@@ -595,8 +595,9 @@ def row_markdown(task: str, method: str, results: list[RunResult]) -> str:
 
 
 def _confirmed(result: RunResult) -> str:
-    """The solved tree's confirmation figure with its Wilson interval, and whether the final
-    tree's held-out success lies inside it (✓) or not (✗); — for a run not confirmed."""
+    """The solved tree's confirmation figure with its Wilson interval, and where the final tree's
+    held-out success lies: inside it (✓), above it (↑: the claim understated the tree) or below
+    it (✗: the claim overstated it); — for a run not confirmed."""
     rate = result.confirmed
     if rate is None:
         return "—"
@@ -605,7 +606,8 @@ def _confirmed(result: RunResult) -> str:
     low, high = math.ceil(rate.low * 1000 - 1e-9) / 10, math.floor(rate.high * 1000 + 1e-9) / 10
     text = f"{_percent(rate.rate)} [{low:.1f}, {high:.1f}]"
     if result.heldout is not None:
-        text += " ✓" if rate.low - 1e-9 <= result.heldout.rate <= rate.high + 1e-9 else " ✗"
+        heldout = result.heldout.rate
+        text += " ✗" if heldout < rate.low - 1e-9 else " ↑" if heldout > rate.high + 1e-9 else " ✓"
     return text
 
 
@@ -638,7 +640,8 @@ LEGEND = (
     "on the validation seeds and again on the confirmation seeds; *paper*: ≥ 95 % on the validation seeds); an "
     "unsolved run counts at its budget, so a mean or IQM over one is a lower bound (≥). *paper's rule*: the same "
     "runs' steps to 95 % on the validation seeds alone. *confirmed*: the solved tree on the 100 confirmation seeds "
-    "with its Wilson 95 % interval; ✓ when the final tree's held-out success lies inside it, ✗ when not. *held-out*: the final tree of each run on the held-out "
+    "with its Wilson 95 % interval; ✓ when the final tree's held-out success lies inside it, ↑ above it (the "
+    "claim understated the tree), ✗ below it (the claim overstated it). *held-out*: the final tree of each run on the held-out "
     "seeds, disjoint from every training, validation and confirmation seed, with the Wilson 95 % lower bound "
     "(rounded down); pooled: all repetitions' episodes together. A *stopped* run (interrupted, not finished) is "
     "shown but left out of every figure. Across tasks: the interquartile mean over every finished run, and a "

@@ -83,7 +83,8 @@ def runs(tmp_path):
     plan = {("a", "bebop-scratch"): [dict(solved_at=100, heldout=(97, 100), confirmation=(99, 100)),
                                      dict(solved_at=200, heldout=(100, 100), confirmation=(100, 100)),
                                      dict(solved_at=300, heldout=(90, 100), confirmation=(100, 100))],
-            ("b", "bebop-scratch"): [dict(solved_at=400, heldout=(95, 100)), dict(solved_at=500, heldout=(99, 100)),
+            ("b", "bebop-scratch"): [dict(solved_at=400, heldout=(95, 100), confirmation=(90, 100)),
+                                     dict(solved_at=500, heldout=(99, 100)),
                                      dict(heldout=(40, 100))],
             ("a", "random"): [dict(solved_at=600, paper_solved_at=450, heldout=(80, 100)), dict(heldout=(10, 100)),
                               dict(stopped="interrupted", training_steps=250)],
@@ -126,6 +127,7 @@ def test_a_row_gives_protocol_seeds_steps_and_held_out_success_with_its_bound(su
     # an unsolved run counts at its budget, and the mean over it is a lower bound
     b = rows(section)[("b", "bebop-scratch")]
     assert b[5] == "2/3" and b[6] == "≥ 633" and b[7] == "400, 500, ≥ 1,000"
+    assert b[9] == "90 % [82.6, 94.4] ↑, —, —"  # 95 % held out is above the interval of 90 of 100
     assert "runs on code abc1234" in section.lower()
 
 
