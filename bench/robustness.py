@@ -31,7 +31,13 @@ from pathlib import Path
 
 import yaml
 
+from bebop_dsl.errors import BebopError, read_text
+from bebop_dsl.yamlfile import parse_settings
+
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "bench"))
+from suite import replace_between  # noqa: E402  (the bench scripts are not a package)
+
 RESULTS = ROOT / "bench" / "RESULTS.md"
 BEGIN, END = "<!-- robustness -->", "<!-- /robustness -->"
 REASONS = ("fault", "livelock", "violated", "lost", "horizon", "tree failure", "unsolved")
@@ -39,22 +45,34 @@ DISTURBANCES = {"displace", "pull", "move_target", "push_arm"}
 
 
 def load_sweeps(path: Path) -> dict:
-    """The sweeps file, checked: a list of sweeps with a unique name, a run and a perturbation file."""
-    data = yaml.safe_load(path.read_text(encoding="utf-8"))
+    """The sweeps file, checked: a list of sweeps with a unique name, a run and a perturbation
+    file. SystemExit with ``file:line:col: error: ...`` at the first problem."""
+    text = read_text(str(path))
+    try:
+        data, keys = parse_settings(text, str(path))
+    except BebopError as err:
+        raise SystemExit(err.render()) from None
+    root = yaml.compose(text, Loader=yaml.SafeLoader)  # checked above: no aliases, not too deep
+
+    def fail(where: tuple[int, int], message: str):
+        raise SystemExit(f"{path}:{where[0]}:{where[1]}: error: {message}")
+
     if not isinstance(data, dict) or not isinstance(data.get("sweeps"), list) or not data["sweeps"]:
-        raise SystemExit(f"{path}: error: expected a mapping with a non-empty list `sweeps`")
+        fail(keys.get("sweeps", (1, 1)), "expected a mapping with a non-empty list `sweeps`")
     episodes = data.get("episodes", 100)
     if not isinstance(episodes, int) or isinstance(episodes, bool) or episodes < 1:
-        raise SystemExit(f"{path}: error: `episodes` is a whole number ≥ 1")
+        fail(keys["episodes"], "`episodes` is a whole number ≥ 1")
+    items = next(value for key, value in root.value if key.value == "sweeps").value
     names = set()
-    for i, sweep in enumerate(data["sweeps"]):
+    for i, (sweep, node) in enumerate(zip(data["sweeps"], items)):
+        where = (node.start_mark.line + 1, node.start_mark.column + 1)
         if not isinstance(sweep, dict) or not {"name", "run", "perturb"} <= set(sweep):
-            raise SystemExit(f"{path}: error: sweep {i + 1} needs `name`, `run` and `perturb`")
+            fail(where, f"sweep {i + 1} needs `name`, `run` and `perturb`")
         unknown = set(sweep) - {"name", "run", "perturb", "open_loop", "title"}
         if unknown:
-            raise SystemExit(f"{path}: error: sweep {sweep['name']!r}: unknown key(s) {', '.join(sorted(unknown))}")
+            fail(where, f"sweep {sweep['name']!r}: unknown key(s) {', '.join(sorted(map(str, unknown)))}")
         if sweep["name"] in names:
-            raise SystemExit(f"{path}: error: sweep name {sweep['name']!r} is used twice")
+            fail(where, f"sweep name {sweep['name']!r} is used twice")
         names.add(sweep["name"])
     return {"episodes": episodes, "sweeps": data["sweeps"]}
 
@@ -130,13 +148,7 @@ def table(sweeps: dict, out: Path, results: Path = RESULTS) -> str:
             parts += ["", f"![{title}]({name})"]
         parts.append("")
     section = "\n".join(parts).rstrip()
-    text = results.read_text(encoding="utf-8")
-    block = f"{BEGIN}\n{section}\n{END}"
-    if BEGIN in text and END in text and text.index(BEGIN) < text.index(END):
-        text = text[: text.index(BEGIN)] + block + text[text.index(END) + len(END):]
-    else:
-        text = text.rstrip() + "\n\n" + block + "\n"
-    results.write_text(text, encoding="utf-8")
+    results.write_text(replace_between(results.read_text(encoding="utf-8"), BEGIN, END, section), encoding="utf-8")
     return section
 
 
@@ -152,7 +164,11 @@ def main(argv: list[str] | None = None) -> int:
     table_parser.add_argument("--out", type=Path, required=True)
     table_parser.add_argument("--results", type=Path, default=RESULTS)
     args = parser.parse_args(argv)
-    sweeps = load_sweeps(args.sweeps)
+    try:
+        sweeps = load_sweeps(args.sweeps)
+    except SystemExit as err:
+        print(err, file=sys.stderr)
+        return 2
     if args.command == "run":
         return run(sweeps, args.runs_root, args.out)
     print(table(sweeps, args.out, args.results))

@@ -722,7 +722,12 @@ def markers(name: str) -> tuple[str, str]:
 
 def replace_section(text: str, name: str, section: str) -> str:
     """``text`` with the suite's section between its markers (added at the end the first time)."""
-    begin, end = markers(name)
+    return replace_between(text, *markers(name), section)
+
+
+def replace_between(text: str, begin: str, end: str, section: str) -> str:
+    """``text`` with ``section`` between the markers ``begin`` and ``end`` (added at the end the
+    first time)."""
     block = f"{begin}\n{section}\n{end}"
     if begin in text and end in text and text.index(begin) < text.index(end):
         return text[: text.index(begin)] + block + text[text.index(end) + len(end):]
