@@ -19,7 +19,7 @@ import numpy as np
 from bebop_dsl.compiler import model as m
 from bebop_dsl.compiler.format import expr as text_of
 from bebop_dsl.compiler.ground import Fact, make_fact
-from bebop_dsl.compiler.implies import bound_check
+from bebop_dsl.compiler.implies import bound_check, substitute
 from bebop_dsl.errors import Diagnostic
 
 Interval = tuple[np.ndarray, np.ndarray]
@@ -155,21 +155,7 @@ def goal_check(domain: m.Domain, goal: m.GoalDecl) -> m.Expr | None:
         return None
     settings = {s.name: s.value for s in goal.settings}
     values = {p.name: settings.get(p.name, p.default) for p in fact.cond.params}
-    return _put(check, {k: v for k, v in values.items() if v is not None})
-
-
-def _put(e: m.Expr, values: dict[str, m.Expr]) -> m.Expr:
-    if isinstance(e, m.Name):
-        return values.get(e.id, e)
-    if isinstance(e, m.Vec):
-        return m.Vec(tuple(_put(i, values) for i in e.items))
-    if isinstance(e, m.Call):
-        return m.Call(e.fn, tuple(_put(a, values) for a in e.args))
-    if isinstance(e, m.Attr):
-        return m.Attr(e.name, _put(e.of, values))
-    if isinstance(e, m.Op):
-        return m.Op(e.op, tuple(_put(a, values) for a in e.args))
-    return e
+    return substitute(check, {k: v for k, v in values.items() if v is not None})
 
 
 def feasibility_warnings(domain: m.Domain, task: m.Task, origin, scene: dict | None) -> list[Diagnostic]:

@@ -34,18 +34,24 @@ def _literal(value, kind: str) -> m.Expr:
     return _number(value)
 
 
-def _substitute(e: m.Expr, values: dict[str, m.Expr]) -> m.Expr:
+def substitute(e: m.Expr, values: dict[str, m.Expr], fold=lambda op: op) -> m.Expr:
+    """``e`` with each name in ``values`` replaced by its expression; every operation rebuilt
+    is passed through ``fold`` (e.g. to compute what is constant)."""
     if isinstance(e, m.Name):
         return values.get(e.id, e)
     if isinstance(e, m.Vec):
-        return m.Vec(tuple(_substitute(i, values) for i in e.items))
+        return m.Vec(tuple(substitute(i, values, fold) for i in e.items))
     if isinstance(e, m.Call):
-        return m.Call(e.fn, tuple(_substitute(a, values) for a in e.args))
+        return m.Call(e.fn, tuple(substitute(a, values, fold) for a in e.args))
     if isinstance(e, m.Attr):
-        return m.Attr(e.name, _substitute(e.of, values))
+        return m.Attr(e.name, substitute(e.of, values, fold))
     if isinstance(e, m.Op):
-        return _fold(m.Op(e.op, tuple(_substitute(a, values) for a in e.args)))
+        return fold(m.Op(e.op, tuple(substitute(a, values, fold) for a in e.args)))
     return e
+
+
+def _substitute(e: m.Expr, values: dict[str, m.Expr]) -> m.Expr:
+    return substitute(e, values, _fold)
 
 
 def _fold(e: m.Op) -> m.Expr:
