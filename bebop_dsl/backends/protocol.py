@@ -104,3 +104,13 @@ class BackendSpec:
     can_render: bool = False
     workspace: Callable[[dict], tuple] | None = None
     scene_facts: Callable[[dict, dict], dict] | None = None
+
+
+@dataclass(frozen=True)
+class EntityInfo:
+    """One entity as `bebop inspect` lists it (every backend's scene description)."""
+    name: str
+    kind: str          # object, part, fixture, marker, site (discovered) or entity/fixture (an adapter's)
+    tags: tuple[str, ...]
+    symmetry: int
+    note: str

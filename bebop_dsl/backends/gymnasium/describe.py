@@ -10,6 +10,7 @@ import numpy as np
 from bebop_dsl.backends.gymnasium import suites
 from bebop_dsl.backends.gymnasium.config import parse_env, presets_or_error
 from bebop_dsl.backends.gymnasium.scenes import load_scene, workspace
+from bebop_dsl.backends.protocol import EntityInfo
 
 
 @dataclass(frozen=True)
@@ -18,15 +19,6 @@ class SuiteInfo:
     doc: str
     tasks: tuple[str, ...]   # empty when the suite's package is not installed
     missing: str | None      # why the tasks are not listed (the install command)
-
-
-@dataclass(frozen=True)
-class EntityLine:
-    name: str
-    kind: str
-    tags: tuple[str, ...]
-    symmetry: int
-    note: str
 
 
 @dataclass(frozen=True)
@@ -68,7 +60,7 @@ def describe(suite: str, task: str) -> TaskInfo:
             tags = (*tags, "graspable")
         if not scene.has_fingers and "graspable" in tags:  # nothing can be held: it can be pushed
             tags = tuple("pushable" if t == "graspable" else t for t in tags)
-        lines.append(EntityLine(name, found.kind, tags, found.entity.symmetry, found.note))
+        lines.append(EntityInfo(name, found.kind, tags, found.entity.symmetry, found.note))
     space = workspace(settings, scene)
     settings_out = {"horizon": settings.horizon, "origin": _round(space.origin),
                     "bounds": (_round(space.bounds[0]), _round(space.bounds[1])),

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from bebop_dsl.backends.protocol import BackendConfigError
+from bebop_dsl.backends.protocol import BackendConfigError, EntityInfo
 from bebop_dsl.backends.robosuite.adapters import known_adapters
 from bebop_dsl.backends.robosuite.config import find_adapter, generic_env_names, parse_env
 from bebop_dsl.backends.robosuite.constants import ROBOTS
@@ -33,15 +33,6 @@ def environments() -> list[tuple[str, str]]:
 def robots() -> list[tuple[str, str, tuple[str, ...]]]:
     """(robot, its default gripper, the grippers it may be given)."""
     return [(name, r.default_gripper, r.grippers) for name, r in ROBOTS.items()]
-
-
-@dataclass(frozen=True)
-class EntityInfo:
-    name: str
-    kind: str          # object, part, fixture, marker, site (generic) or entity/fixture (adapter)
-    tags: tuple[str, ...]
-    symmetry: int
-    note: str
 
 
 @dataclass(frozen=True)
