@@ -193,6 +193,10 @@ class Validation:
         _require(data, {"episodes": int, "success_rate": _NUMBER, "mean_dense_reward": _NUMBER, "seeds": list},
                  prefix)
         seeds = tuple(SeedOutcome.from_json(s, f"{prefix}seeds[{i}].") for i, s in enumerate(data["seeds"]))
+        if data["episodes"] < 1 or (seeds and len(seeds) != data["episodes"]):
+            raise RecordError(f"{prefix}episodes is not the number of its seeds (at least 1)")
+        if not 0 <= data["success_rate"] <= 1:
+            raise RecordError(f"{prefix}success_rate is not between 0 and 1")
         figures = {name: _optional_number(data, name, prefix, integer=name in ("total_steps", "faults"))
                    for name in _VALIDATION_FIGURES}
         return cls(data["episodes"], data["success_rate"], data["mean_dense_reward"], seeds, **figures)

@@ -116,6 +116,11 @@ def test_records_older_code_wrote_still_read():
     (Summary.from_json, dict(SUMMARY, steps_to_95=9.5), "steps_to_95 is not an integer"),
     (Validation.from_json, dict(VALIDATION, seeds=[dict(VALIDATION["seeds"][0], fault=3)]),
      "validation.seeds[0].fault is not a string"),
+    # the final tree is ranked by these figures: a hand-edited count must not pass
+    (Validation.from_json, dict(VALIDATION, episodes=0, seeds=[]), "validation.episodes is not the number of its seeds"),
+    (Validation.from_json, dict(VALIDATION, episodes=len(VALIDATION["seeds"]) + 1),
+     "validation.episodes is not the number of its seeds"),
+    (Validation.from_json, dict(VALIDATION, success_rate=1.5), "validation.success_rate is not between 0 and 1"),
 ])
 def test_a_damaged_record_says_what_is_wrong(parse, data, problem):
     with pytest.raises(RecordError) as err:
