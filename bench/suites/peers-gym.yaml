@@ -7,11 +7,11 @@ tasks:
   - tasks/metaworld/basketball.goal
   - tasks/metaworld/door-open.goal
   - tasks/metaworld/peg-insert-side.goal
-  - tasks/fetch/push.goal
   - tasks/metaworld/dial-turn.goal
   - tasks/metaworld/lever-pull.goal
-  - tasks/fetch/slide.goal
   - tasks/metaworld/bin-picking.goal
+  - tasks/fetch/push.goal
+  - tasks/fetch/slide.goal
 methods: [bebop-scratch, optuna-tpe, cmaes, random, smac]
 repetitions: 3
 budget_steps: 100000
