@@ -14,7 +14,16 @@ perturbation file (docs/robustness.md) and whether the open loop is played besid
 
 ``run`` calls ``bebop robustness RUN/tuned.json --perturb FILE --episodes N -o OUT/<name>`` for
 each sweep that has no robustness.json yet (a sweep is the unit that is resumed: one stopped
-half-way is played again). ``table`` writes the section between ``<!-- robustness -->`` and
+half-way is played again).
+
+A sweep with ``randomize: FILE`` compares the run's tree with one tuned under that variation:
+``bebop tune RUN/tree.json --config RUN/config.yaml --randomize FILE --out OUT/<name>/tuned``
+(the run's own settings and seeds; resumed with ``--resume`` when stopped), then both final trees
+are swept, the randomized one into OUT/<name>/randomized, and tabulated side by side:
+
+      - {name: lift-mass, run: seven/lift/bebop-scratch/rep0, perturb: bench/robustness/lift-mass.yaml,
+         randomize: bench/robustness/lift-mass-hardest.yaml}
+ ``table`` writes the section between ``<!-- robustness -->`` and
 ``<!-- /robustness -->`` of bench/RESULTS.md: per sweep, one line per level and loop with the
 successes, the Wilson 95 % interval, the mean steps, how many episodes a disturbance happened
 in, and the failures by reason; and copies each sweep's plot beside RESULTS.md
@@ -68,7 +77,7 @@ def load_sweeps(path: Path) -> dict:
         where = (node.start_mark.line + 1, node.start_mark.column + 1)
         if not isinstance(sweep, dict) or not {"name", "run", "perturb"} <= set(sweep):
             fail(where, f"sweep {i + 1} needs `name`, `run` and `perturb`")
-        unknown = set(sweep) - {"name", "run", "perturb", "open_loop", "title"}
+        unknown = set(sweep) - {"name", "run", "perturb", "open_loop", "title", "randomize"}
         if unknown:
             fail(where, f"sweep {sweep['name']!r}: unknown key(s) {', '.join(sorted(map(str, unknown)))}")
         if sweep["name"] in names:
@@ -77,27 +86,67 @@ def load_sweeps(path: Path) -> dict:
     return {"episodes": episodes, "sweeps": data["sweeps"]}
 
 
+def _play(command: list[str], log_path: Path) -> int:
+    log_path.parent.mkdir(parents=True, exist_ok=True)
+    with open(log_path, "w", encoding="utf-8") as log:
+        return subprocess.run(command, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT).returncode
+
+
+def _sweep_command(sweeps: dict, sweep: dict, tree: Path, folder: Path) -> list[str]:
+    command = [sys.executable, "-m", "bebop_dsl", "robustness", str(tree), "--perturb", str(ROOT / sweep["perturb"]),
+               "--episodes", str(sweeps["episodes"]), "-o", str(folder)]
+    if sweep.get("open_loop"):
+        command.append("--open-loop")
+    return command
+
+
+def _randomized_tree(sweep: dict, run_folder: Path, folder: Path) -> tuple[Path | None, str]:
+    """The final tree of the run tuned under the sweep's `randomize` file (tuned, or resumed,
+    here first when it is not finished), or None and why not."""
+    tuned = folder / "tuned"
+    if (tuned / "tuned.json").exists() and (tuned / "summary.json").exists():
+        return tuned / "tuned.json", "tuned before"
+    if (tuned / "journal.jsonl").exists():
+        command = [sys.executable, "-m", "bebop_dsl", "tune", "--resume", str(tuned), "--quiet"]
+    else:
+        command = [sys.executable, "-m", "bebop_dsl", "tune", str(run_folder / "tree.json"),
+                   "--config", str(run_folder / "config.yaml"), "--randomize", str(ROOT / sweep["randomize"]),
+                   "--out", str(tuned), "--quiet"]
+    code = _play(command, folder / "tune.log")
+    if code != 0 or not (tuned / "tuned.json").exists():
+        return None, f"tuning under {sweep['randomize']} exit {code}, see {folder / 'tune.log'}"
+    return tuned / "tuned.json", "tuned"
+
+
 def run(sweeps: dict, runs_root: Path, out: Path) -> int:
     failures = 0
     for sweep in sweeps["sweeps"]:
         folder = out / sweep["name"]
-        if (folder / "robustness.json").exists():
+        randomized = folder / "randomized"
+        done = (folder / "robustness.json").exists() and (
+            "randomize" not in sweep or (randomized / "robustness.json").exists())
+        if done:
             print(f"{sweep['name']:<28} skipped (done)", flush=True)
             continue
-        tree = runs_root / sweep["run"] / "tuned.json"
+        run_folder = runs_root / sweep["run"]
+        tree = run_folder / "tuned.json"
         if not tree.exists():
             print(f"{sweep['name']:<28} not run: {tree} does not exist (run its suite first)", flush=True)
             failures += 1
             continue
-        command = [sys.executable, "-m", "bebop_dsl", "robustness", str(tree), "--perturb", str(ROOT / sweep["perturb"]),
-                   "--episodes", str(sweeps["episodes"]), "-o", str(folder)]
-        if sweep.get("open_loop"):
-            command.append("--open-loop")
-        folder.mkdir(parents=True, exist_ok=True)
-        with open(folder / "sweep.log", "w", encoding="utf-8") as log:
-            code = subprocess.run(command, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT).returncode
-        print(f"{sweep['name']:<28} exit {code}", flush=True)
-        failures += code != 0
+        if not (folder / "robustness.json").exists():
+            code = _play(_sweep_command(sweeps, sweep, tree, folder), folder / "sweep.log")
+            print(f"{sweep['name']:<28} exit {code}", flush=True)
+            failures += code != 0
+        if "randomize" in sweep and not (randomized / "robustness.json").exists():
+            tuned, how = _randomized_tree(sweep, run_folder, folder)
+            if tuned is None:
+                print(f"{sweep['name']:<28} {how}", flush=True)
+                failures += 1
+                continue
+            code = _play(_sweep_command(sweeps, sweep, tuned, randomized), randomized / "sweep.log")
+            print(f"{sweep['name']:<28} randomized tree ({how}): exit {code}", flush=True)
+            failures += code != 0
     return 1 if failures else 0
 
 
@@ -105,24 +154,47 @@ def _level(value: float) -> str:
     return f"{value:g}"
 
 
-def sweep_table(document: dict) -> list[str]:
-    """One markdown line per level and loop of a robustness.json."""
-    by_row: dict[tuple, list[dict]] = {}
-    for episode in document["episodes"]:
-        by_row.setdefault((episode["perturbation"], episode["level"], episode["mode"]), []).append(episode)
-    lines = ["| perturbation | level | loop | success | 95 % interval | mean steps | disturbed | "
+def sweep_table(document: dict, randomized: dict | None = None) -> list[str]:
+    """One markdown line per level and loop of a robustness.json; with `randomized` (the sweep of
+    the tree tuned under variation) a `tuned` column and its line under each nominal one."""
+    trees = [("nominal", document)] + ([("randomized", randomized)] if randomized is not None else [])
+    tuned = " tuned |" if randomized is not None else ""
+    lines = ["| perturbation | level | loop |" + tuned + " success | 95 % interval | mean steps | disturbed | "
              + " | ".join(REASONS) + " |",
-             "|---|---|---|---|---|---|---|" + "---|" * len(REASONS)]
-    for row in document["rows"]:
-        episodes = by_row.get((row["perturbation"], row["level"], row["mode"]), [])
-        disturbed = (f"{sum(1 for e in episodes if e.get('disturbances'))}"
-                     if row["kind"] in DISTURBANCES and not row["nominal"] else "")
-        level = _level(row["level"]) + (" (nominal)" if row["nominal"] else "")
-        lines.append(f"| {row['perturbation']} | {level} | {row['mode']} | {row['successes']}/{row['episodes']} "
-                     f"({row['success_rate']:.0%}) | {row['wilson_low']:.2f}–{row['wilson_high']:.2f} | "
-                     f"{row['mean_steps']:.1f} | {disturbed} | "
-                     + " | ".join(str(row["reasons"][r]) for r in REASONS) + " |")
+             "|---|---|---|" + ("---|" if tuned else "") + "---|---|---|---|" + "---|" * len(REASONS)]
+    indexed = []
+    for label, doc in trees:
+        by_row: dict[tuple, list[dict]] = {}
+        for episode in doc["episodes"]:
+            by_row.setdefault((episode["perturbation"], episode["level"], episode["mode"]), []).append(episode)
+        rows = {(row["perturbation"], row["level"], row["mode"]): row for row in doc["rows"]}
+        indexed.append((label, rows, by_row))
+    for first in document["rows"]:
+        key = (first["perturbation"], first["level"], first["mode"])
+        for label, rows, by_row in indexed:
+            row = rows.get(key)
+            if row is None:
+                continue
+            episodes = by_row.get(key, [])
+            disturbed = (f"{sum(1 for e in episodes if e.get('disturbances'))}"
+                         if row["kind"] in DISTURBANCES and not row["nominal"] else "")
+            level = _level(row["level"]) + (" (nominal)" if row["nominal"] else "")
+            lines.append(f"| {row['perturbation']} | {level} | {row['mode']} |" + (f" {label} |" if tuned else "")
+                         + f" {row['successes']}/{row['episodes']} "
+                         f"({row['success_rate']:.0%}) | {row['wilson_low']:.2f}–{row['wilson_high']:.2f} | "
+                         f"{row['mean_steps']:.1f} | {disturbed} | "
+                         + " | ".join(str(row["reasons"][r]) for r in REASONS) + " |")
     return lines
+
+
+def _tuned_line(summary_path: Path, randomize: str) -> str:
+    """What the randomized tuning run came to, from its summary.json."""
+    summary = json.loads(summary_path.read_text(encoding="utf-8"))
+    steps = summary.get("training_steps", summary.get("steps"))
+    solved = "solved" if summary.get("solved") else "not solved"
+    counted = f" after {steps:,} training steps" if isinstance(steps, int) else ""
+    return (f"Beside it, the same tree tuned from scratch under `{randomize}` (`bebop tune --randomize`, "
+            f"the run's own settings and seeds): {solved}{counted}.")
 
 
 def table(sweeps: dict, out: Path, results: Path = RESULTS) -> str:
@@ -130,17 +202,23 @@ def table(sweeps: dict, out: Path, results: Path = RESULTS) -> str:
     parts = []
     for sweep in sweeps["sweeps"]:
         path = out / sweep["name"] / "robustness.json"
+        randomized_path = out / sweep["name"] / "randomized" / "robustness.json"
         title = sweep.get("title", sweep["name"])
-        if not path.exists():
-            parts += [f"### {title}", "", f"Not run yet (`{sweep['run']}`, `{sweep['perturb']}`).", ""]
+        if not path.exists() or ("randomize" in sweep and not randomized_path.exists()):
+            what = f"`{sweep['run']}`, `{sweep['perturb']}`" + (f", `{sweep['randomize']}`" if "randomize" in sweep else "")
+            parts += [f"### {title}", "", f"Not run yet ({what}).", ""]
             continue
         document = json.loads(path.read_text(encoding="utf-8"))
+        randomized = json.loads(randomized_path.read_text(encoding="utf-8")) if "randomize" in sweep else None
         seeds = document["seeds"]
         parts += [f"### {title}", "",
                   f"The final tree of `{sweep['run']}` (task `{document['task']}`, backend {document['backend']}), "
                   f"`{sweep['perturb']}`, {seeds['episodes']} seeds from {seeds['first']} per level"
-                  + (", the open loop beside" if document["open_loop"] else "") + ".", ""]
-        parts += sweep_table(document)
+                  + (", the open loop beside" if document["open_loop"] else "") + "."]
+        if randomized is not None:
+            parts.append(_tuned_line(out / sweep["name"] / "tuned" / "summary.json", sweep["randomize"]))
+        parts.append("")
+        parts += sweep_table(document, randomized)
         plot = out / sweep["name"] / "robustness.png"
         if plot.exists():
             name = f"robustness-{sweep['name']}.png"

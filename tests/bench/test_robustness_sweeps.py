@@ -73,3 +73,40 @@ def test_bad_sweeps_files_are_refused(bench, tmp_path, text, problem):
     with pytest.raises(SystemExit) as err:
         bench.load_sweeps(tmp_path / "s.yaml")
     assert problem in str(err.value)
+
+
+def test_a_randomize_sweep_tunes_under_the_variation_and_tables_both_trees(bench, tmp_path, capsys):
+    """`randomize: FILE` tunes the run's tree again under the file (the run's own config.yaml,
+    the file's content in the new journal), sweeps both final trees, and lists each level twice."""
+    from bebop_dsl.tuning.config import TuneConfig
+    from bebop_dsl.tuning.run_folder import RunFolder
+    from bebop_dsl.tuning.tuner import Tuner
+
+    nominal = tmp_path / "runs" / "toy" / "rep0"
+    tree = json.loads((FIXTURES / "toy_lift.json").read_text())
+    Tuner(tree, nominal, TuneConfig(budget_evals=3, validation_episodes=2, search="random", stop_success=None,
+                                    heldout_episodes=0)).run()
+    (tmp_path / "p.yaml").write_text(PERTURB)
+    hardest = "perturbations:\n  - {kind: observation_noise, levels: [0.02]}\n"
+    (tmp_path / "hard.yaml").write_text(hardest)
+    (tmp_path / "sweeps.yaml").write_text(
+        f"episodes: 3\nsweeps:\n  - {{name: toy, run: toy/rep0, perturb: {tmp_path / 'p.yaml'}, "
+        f"randomize: {tmp_path / 'hard.yaml'}}}\n")
+    sweeps = bench.load_sweeps(tmp_path / "sweeps.yaml")
+    assert bench.run(sweeps, tmp_path / "runs", tmp_path / "out") == 0
+    tuned = RunFolder(tmp_path / "out" / "toy" / "tuned").read_journal()
+    assert tuned.header.config["randomize_content"] == hardest
+    assert tuned.header.config["budget_evals"] == 3 and tuned.header.config["search"] == "random"
+    assert (tmp_path / "out" / "toy" / "randomized" / "robustness.json").exists()
+
+    results = tmp_path / "RESULTS.md"
+    results.write_text("<!-- robustness -->\n<!-- /robustness -->\n")
+    section = bench.table(sweeps, tmp_path / "out", results)
+    assert "| perturbation | level | loop | tuned | success |" in section
+    noisy = [line for line in section.splitlines() if line.startswith("| observation_noise | 0.02 |")]
+    assert [line.split("|")[4].strip() for line in noisy] == ["nominal", "randomized"]
+    assert "tuned from scratch under" in section
+
+    capsys.readouterr()
+    bench.run(sweeps, tmp_path / "runs", tmp_path / "out")
+    assert "skipped (done)" in capsys.readouterr().out
