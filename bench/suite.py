@@ -611,11 +611,26 @@ def _confirmed(result: RunResult) -> str:
     return text
 
 
+def compared_tasks(suite: Suite, table: dict[tuple[str, str], list[RunResult]]) -> list:
+    """The tasks the across-task figures are over: with one method, all of them; with several,
+    those every method has a finished run of, so that no method's aggregate takes in tasks
+    another's leaves out (a peer not run yet on the hard tasks would look better than it is)."""
+    if len(suite.methods) == 1:
+        return list(suite.tasks)
+    return [t for t in suite.tasks
+            if all(any(r.state == "finished" for r in table[(t.name, m)]) for m in suite.methods)]
+
+
 def aggregate_markdown(suite: Suite, table: dict[tuple[str, str], list[RunResult]]) -> str:
-    lines = ["| method | finished runs | solved | steps to 95 %, IQM [95 % CI] | held-out success, IQM [95 % CI] |",
-             "|---|---|---|---|---|"]
+    tasks = compared_tasks(suite, table)
+    left_out = [t.name for t in suite.tasks if t not in tasks]
+    lines = []
+    if left_out:
+        lines += [f"Over the {len(tasks)} tasks every method has finished runs of (left out: {', '.join(left_out)}):", ""]
+    lines += ["| method | finished runs | solved | steps to 95 %, IQM [95 % CI] | held-out success, IQM [95 % CI] |",
+              "|---|---|---|---|---|"]
     for method in suite.methods:
-        done = [[r for r in table[(t.name, method)] if r.state == "finished"] for t in suite.tasks]
+        done = [[r for r in table[(t.name, method)] if r.state == "finished"] for t in tasks]
         steps = [[r.steps_score for r in runs] for runs in done]
         heldout = [[r.heldout.rate for r in runs if r.heldout is not None] for runs in done]
         n = sum(len(runs) for runs in done)
@@ -644,7 +659,8 @@ LEGEND = (
     "claim understated the tree), ✗ below it (the claim overstated it). *held-out*: the final tree of each run on the held-out "
     "seeds, disjoint from every training, validation and confirmation seed, with the Wilson 95 % lower bound "
     "(rounded down); pooled: all repetitions' episodes together. A *stopped* run (interrupted, not finished) is "
-    "shown but left out of every figure. Across tasks: the interquartile mean over every finished run, and a "
+    "shown but left out of every figure. Across tasks: the interquartile mean over every finished run (with several "
+    "methods, of the tasks every method has finished runs of), and a "
     f"percentile 95 % interval from {BOOTSTRAP_SAMPLES} stratified bootstrap resamples (runs resampled within each "
     "task). Training seeds: each repetition's first; docs/method.md says how they are chosen. *Wall time*: the "
     "run's tuning, validation and confirmation, on this machine under its load, the held-out episodes left out.")
@@ -791,8 +807,9 @@ def plot_profiles(suite: Suite, table: dict[tuple[str, str], list[RunResult]], p
     fig, (left, right) = plt.subplots(1, 2, figsize=(10, 3.6), dpi=100)
     success_taus = np.linspace(0.0, 1.0, 101)
     step_taus = np.linspace(0.0, suite.budget_steps, 101)
+    tasks = compared_tasks(suite, table)
     for method in suite.methods:
-        done = [[r for r in table[(t.name, method)] if r.state == "finished"] for t in suite.tasks]
+        done = [[r for r in table[(t.name, method)] if r.state == "finished"] for t in tasks]
         heldout = [[r.heldout.rate for r in runs if r.heldout is not None] for runs in done]
         solved = [[float(r.solved_at) if r.solved_at is not None else math.inf for r in runs] for runs in done]
         for ax, scores, taus, flip in ((left, heldout, success_taus, False), (right, solved, step_taus, True)):

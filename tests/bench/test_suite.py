@@ -143,6 +143,23 @@ def test_across_tasks_the_iqm_counts_unsolved_runs_at_the_budget_as_lower_bounds
     assert scratch[4] == f"{h * 100:.0f} % [{hl * 100:.0f} %, {hh * 100:.0f} %]"
 
 
+def test_methods_are_compared_over_the_tasks_every_one_has_finished(suite, tmp_path, runs):
+    """A peer run only on the easy task must not be set against bebop's figure over both: the
+    across-task table then covers the tasks every method has finished runs of, and says which
+    it left out."""
+    import shutil
+
+    shutil.rmtree(runs / "b" / "random")
+    spec = suite.load_suite(write_suite(tmp_path, SUITE))
+    section = suite.write_table(spec, runs, tmp_path / "RESULTS.md")
+    assert "Over the 1 tasks every method has finished runs of (left out: b):" in section
+    scratch, peer = aggregates(section)["bebop-scratch"], aggregates(section)["random"]
+    assert scratch[1] == "3" and scratch[2] == "3/3"  # a's three runs only
+    point, low, high = suite.interval([[100, 200, 300]])
+    assert scratch[3] == f"{point:,.0f} [{low:,.0f}, {high:,.0f}]"
+    assert peer[1] == "2"
+
+
 @pytest.mark.slow
 def test_a_stopped_run_is_shown_as_stopped_and_left_out_of_the_figures(suite, tmp_path, runs):
     spec = suite.load_suite(write_suite(tmp_path, SUITE))
