@@ -262,6 +262,39 @@ def test_run_skips_finished_runs_and_resumes_a_stopped_one(tmp_path):
     assert (runs / "toy/bebop-scratch/rep1.commits").read_text().count("\n") == 2
 
 
+def test_a_terminated_runner_stops_its_runs_too(tmp_path):
+    """`kill RUNNER` (SIGTERM) used to leave its bebop tune children running on, holding their
+    run folders' locks, so the next runner could not resume them; now they are stopped as by
+    Ctrl-C: their journal stops growing and they read as stopped runs."""
+    import signal
+    import time
+
+    spec = write_suite(tmp_path, f"name: toy\ntasks: [{{tree: {TOY}, name: toy}}]\nmethods: [random]\n"
+                                 "repetitions: 1\nbudget_steps: 10000000\n")
+    runs = tmp_path / "runs"
+    journal = runs / "toy/random/rep0/journal.jsonl"
+    runner = subprocess.Popen([sys.executable, str(ROOT / "bench/suite.py"), "run", str(spec), "--runs", str(runs)],
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=ROOT,
+                              env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    try:
+        deadline = time.monotonic() + 120
+        while not (journal.exists() and journal.read_text().count("\n") >= 3):
+            assert time.monotonic() < deadline and runner.poll() is None, runner.stdout.read() if runner.poll() else ""
+            time.sleep(0.2)
+        runner.send_signal(signal.SIGTERM)
+        out, _ = runner.communicate(timeout=120)
+    finally:
+        if runner.poll() is None:
+            runner.kill()
+    assert runner.returncode == 130, out
+    assert "toy/random/rep0" in out and "stopped after" in out
+    size = journal.stat().st_size
+    time.sleep(1.5)
+    assert journal.stat().st_size == size  # nothing is tuning on
+    summary = json.loads((runs / "toy/random/rep0/summary.json").read_text())
+    assert "interrupt" in summary["stopped"]
+
+
 def test_a_reference_puts_the_suites_own_figures_beside_the_tuned_trees(suite, tmp_path):
     root = tmp_path / "runs"
     for rep in range(2):
