@@ -38,11 +38,13 @@ defaults (the paper's tasks) as bebop-coordinate-pe2, ..., -ray-pe4.
 from __future__ import annotations
 
 import argparse
+import signal
 import subprocess
 import sys
 import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
+from contextlib import contextmanager
 from pathlib import Path
 
 from bebop_dsl.tuning.run_folder import RunFolder
@@ -135,6 +137,54 @@ INTERRUPTED = 130  # bebop tune's exit status after Ctrl-C
 STOP = threading.Event()
 
 
+
+class Children:
+    """The bebop processes a bench script runs, stopped with it.
+
+    SIGTERM to the script (``kill PID``) is passed on to each running child, on which bebop tune
+    stops as on Ctrl-C, its finished evaluations kept; killed alone, the script would leave its
+    children going on, holding their run folders' locks against the next run of the script.
+    Ctrl-C needs none of this: the terminal sends it to every process of the job.
+    """
+
+    def __init__(self):
+        self.stopping = threading.Event()
+        self._running: set[subprocess.Popen] = set()
+        self._lock = threading.Lock()
+
+    def run(self, command: list[str], **popen) -> int | None:
+        """Run ``command`` to its end and return its exit status; None when stopping already."""
+        with self._lock:
+            if self.stopping.is_set():
+                return None
+            child = subprocess.Popen(command, **popen)
+            self._running.add(child)
+        try:
+            return child.wait()
+        finally:
+            with self._lock:
+                self._running.discard(child)
+
+    def terminate(self) -> None:
+        """Start nothing more, and send SIGTERM to every running child."""
+        self.stopping.set()
+        with self._lock:
+            for child in self._running:
+                if child.poll() is None:
+                    child.terminate()
+
+    @contextmanager
+    def stopped_on_sigterm(self):
+        """Within the block, SIGTERM to this process calls `terminate` (main thread only)."""
+        previous = signal.signal(signal.SIGTERM, lambda *_: self.terminate())
+        try:
+            yield self
+        finally:
+            signal.signal(signal.SIGTERM, previous)
+
+
+CHILDREN = Children()
+
 def run_one(task: str, method: str, rep: int, tree: Path, args) -> tuple[str, int, float]:
     run_dir = Path(args.runs) / task / method / f"rep{rep}"
     name = f"{task}/{method}/rep{rep}"
@@ -151,7 +201,9 @@ def run_one(task: str, method: str, rep: int, tree: Path, args) -> tuple[str, in
         return name, INTERRUPTED, 0.0
     start = time.monotonic()
     with open(log, "a", encoding="utf-8") as f:
-        code = subprocess.run(command, cwd=ROOT, stdout=f, stderr=subprocess.STDOUT).returncode
+        code = CHILDREN.run(command, cwd=ROOT, stdout=f, stderr=subprocess.STDOUT)
+    if code is None:
+        return name, INTERRUPTED, 0.0
     if code == INTERRUPTED:
         STOP.set()
     return name, code, time.monotonic() - start
@@ -191,7 +243,7 @@ def main() -> int:
     work = [(task, method, rep) for task in tasks for rep in range(args.reps) for method in methods]
     failures, interrupted = 0, False
     try:
-        with ThreadPoolExecutor(max_workers=max(args.jobs, 1)) as pool:
+        with CHILDREN.stopped_on_sigterm(), ThreadPoolExecutor(max_workers=max(args.jobs, 1)) as pool:
             for name, code, seconds in pool.map(lambda w: run_one(*w, trees[w[0]], args), work):
                 if seconds == 0.0:
                     status = "skipped (finished)" if code == 0 else "not started"

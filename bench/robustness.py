@@ -45,7 +45,8 @@ from bebop_dsl.yamlfile import parse_settings
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "bench"))
-from suite import replace_between  # noqa: E402  (the bench scripts are not a package)
+from reproduce import CHILDREN  # noqa: E402  (the bench scripts are not a package)
+from suite import replace_between  # noqa: E402
 
 RESULTS = ROOT / "bench" / "RESULTS.md"
 BEGIN, END = "<!-- robustness -->", "<!-- /robustness -->"
@@ -87,9 +88,11 @@ def load_sweeps(path: Path) -> dict:
 
 
 def _play(command: list[str], log_path: Path) -> int:
+    """Run one bebop command into its log; the status 130 (stopped) once the script is terminated."""
     log_path.parent.mkdir(parents=True, exist_ok=True)
     with open(log_path, "w", encoding="utf-8") as log:
-        return subprocess.run(command, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT).returncode
+        code = CHILDREN.run(command, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
+    return 130 if code is None else code
 
 
 def _sweep_command(sweeps: dict, sweep: dict, tree: Path, folder: Path) -> list[str]:
@@ -121,6 +124,9 @@ def _randomized_tree(sweep: dict, run_folder: Path, folder: Path) -> tuple[Path 
 def run(sweeps: dict, runs_root: Path, out: Path) -> int:
     failures = 0
     for sweep in sweeps["sweeps"]:
+        if CHILDREN.stopping.is_set():
+            print("stopped: finished sweeps and tuning evaluations are kept; run the same command to go on", flush=True)
+            return 130
         folder = out / sweep["name"]
         randomized = folder / "randomized"
         done = (folder / "robustness.json").exists() and (
@@ -248,7 +254,8 @@ def main(argv: list[str] | None = None) -> int:
         print(err, file=sys.stderr)
         return 2
     if args.command == "run":
-        return run(sweeps, args.runs_root, args.out)
+        with CHILDREN.stopped_on_sigterm():
+            return run(sweeps, args.runs_root, args.out)
     print(table(sweeps, args.out, args.results))
     return 0
 

@@ -51,7 +51,6 @@ import importlib.util
 import json
 import math
 import re
-import signal
 import subprocess
 import sys
 import threading
@@ -365,19 +364,7 @@ class _Runner:
         self.suite, self.runs, self.commit = suite, runs, commit
         self.stop = threading.Event()
         self.trees: dict[str, Path] = {}
-        self.children: set[subprocess.Popen] = set()
-        self.lock = threading.Lock()
-
-    def terminate(self) -> None:
-        """SIGTERM to the runner: no new run starts, and each running one is sent SIGTERM too, on
-        which bebop tune stops as on Ctrl-C, its finished evaluations kept (killed alone, the
-        runner would leave its runs going on, holding their folders' locks against the next
-        runner). Ctrl-C needs none of this: the terminal sends it to every process of the job."""
-        self.stop.set()
-        with self.lock:
-            for child in self.children:
-                if child.poll() is None:
-                    child.terminate()
+        self.children = reproduce.Children()
 
     def tree(self, task: Task) -> Path | None:
         """The task's tree (compiled into RUNS/trees/); None when it does not compile (the
@@ -415,14 +402,9 @@ class _Runner:
             f.write(f"{self.commit}\n")
         start = time.monotonic()
         with open(folder.parent / f"rep{rep}.log", "a", encoding="utf-8") as log:
-            with self.lock:
-                if self.stop.is_set():
-                    return name, "not started"
-                child = subprocess.Popen(command, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
-                self.children.add(child)
-            code = child.wait()
-            with self.lock:
-                self.children.discard(child)
+            code = self.children.run(command, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT)
+        if code is None:  # the runner was terminated meanwhile
+            return name, "not started"
         seconds = time.monotonic() - start
         if code == INTERRUPTED:
             self.stop.set()
@@ -438,16 +420,15 @@ def run_suite(suite: Suite, runs: Path, jobs: int | None = None) -> int:
     runner.trees = {task.name: runner.tree(task) for task in suite.tasks}
     work = [(task, method, rep) for task in suite.tasks for rep in range(suite.repetitions) for method in suite.methods]
     failures = 0
-    previous = signal.signal(signal.SIGTERM, lambda *_: runner.terminate())
     try:
-        with ThreadPoolExecutor(max_workers=max(jobs or suite.jobs, 1)) as pool:
+        with runner.children.stopped_on_sigterm(), ThreadPoolExecutor(max_workers=max(jobs or suite.jobs, 1)) as pool:
             for name, status in pool.map(lambda w: runner.one(*w), work):
                 failures += status.startswith("exit")
                 print(f"{name:<40} {status}", flush=True)
     except KeyboardInterrupt:
         runner.stop.set()
-    finally:
-        signal.signal(signal.SIGTERM, previous)
+    if runner.children.stopping.is_set():
+        runner.stop.set()
     if runner.stop.is_set():
         print("stopped: finished evaluations are kept; run the same command again to resume", flush=True)
         return INTERRUPTED
