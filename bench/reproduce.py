@@ -23,7 +23,8 @@ other arms and scenes without an adapter (lift_ur5e, nut_square, pnp_milk, ...).
 Methods: bebop (the paper's settings: design point 0 is the tree's defaults, then a 10·D uniform
 design), bebop-scratch (bebop tune's own settings on a goal file that sets no default or prior:
 the search starts from the domain's generic defaults only; refused for a goal file that sets one),
-bebop-random-design (bebop-scratch with the paper's uniform design: the ablation of the
+bebop-scratch-paired (bebop-scratch with --evaluation adaptive-paired: a set compared with the
+best set seed by seed), bebop-random-design (bebop-scratch with the paper's uniform design: the ablation of the
 coordinate design), bebop-uniform (an all-uniform initial design), bebop-cascaded, trees-std (plain across-tree uncertainty), random (random search with
 the same evaluation strategy), and the reward ablation uniform-env-reward / uniform-goal-reward
 (a uniform design, trained on the environment's reward or the goal reward); the search variants
@@ -53,6 +54,7 @@ ROOT = Path(__file__).resolve().parent.parent
 METHODS = {
     "bebop": ["--design", "random"],  # the paper's settings: a 10·D uniform design after the defaults
     "bebop-scratch": [],  # bebop tune's own settings (a coordinate design), on a goal file without priors
+    "bebop-scratch-paired": ["--evaluation", "adaptive-paired"],  # the same, sets compared with the best seed by seed
     "bebop-random-design": ["--design", "random"],  # bebop-scratch with the paper's design: the ablation
     "bebop-cascaded": ["--cascaded", "--design", "random"],
     "trees-std": ["--uncertainty", "trees", "--design", "random"],

@@ -59,16 +59,20 @@ class EvaluationStrategy:
     confirmation_episodes: int = 100
     heldout_seed: int = HELDOUT_SEED
     heldout_episodes: int = 100
+    paired: bool = False  # compare with the best set episode by episode, on the same seeds
 
     @classmethod
     def named(cls, name: str, **overrides) -> "EvaluationStrategy":
-        """'adaptive' (the paper), 'fixed-1' or 'fixed-20' (its ablations), 'fixed-N'."""
+        """'adaptive' (the paper), 'adaptive-paired' (the same, the comparison with the best set
+        made seed by seed), 'fixed-1' or 'fixed-20' (the paper's ablations), 'fixed-N'."""
         if name == "adaptive":
             return cls(**overrides)
+        if name == "adaptive-paired":
+            return cls(paired=True, **overrides)
         if name.startswith("fixed-") and name[6:].isdigit() and int(name[6:]) > 0:
             n = int(name[6:])
             return cls(mode="fixed", min_episodes=n, max_episodes=n, **overrides)
-        raise ValueError(f"unknown evaluation strategy {name!r} (adaptive, fixed-1, fixed-20, fixed-N)")
+        raise ValueError(f"unknown evaluation strategy {name!r} (adaptive, adaptive-paired, fixed-1, fixed-20, fixed-N)")
 
     def training_seeds(self) -> list[int]:
         return [self.train_seed + k for k in range(self.max_episodes)]
@@ -115,13 +119,27 @@ class EvaluationStrategy:
                 problems.append(f"{self.max_episodes} training episodes reach the next repetition's training seeds")
         return problems
 
-    def should_stop(self, rewards: Sequence[float], best: float | None) -> bool:
-        """After len(rewards) episodes, is this parameter set's score settled?"""
+    def should_stop(self, rewards: Sequence[float], best: float | None,
+                    best_rewards: Sequence[float] | None = None) -> bool:
+        """After len(rewards) episodes, is this parameter set's score settled?
+
+        Adaptive: once its mean is below the best set's mean by more than z standard errors.
+        Paired (with ``best_rewards``, the best set's episodes on the same training seeds, in
+        seed order): once the episode-by-episode differences from the best set are at most zero
+        by z standard errors, so a set that plays its first episodes exactly as the best one did
+        (a parameter these episodes do not depend on) stops there rather than replaying all of
+        them; without the best set's episodes, as adaptive.
+        """
         n = len(rewards)
         if n >= self.max_episodes:
             return True
         if self.mode == "fixed" or n < self.min_episodes or best is None:
             return False
+        if self.paired and best_rewards is not None and len(best_rewards) >= n:
+            differences = np.asarray(rewards, float) - np.asarray(best_rewards[:n], float)
+            mean = float(np.mean(differences))
+            variance = float(np.var(differences, ddof=1)) if n > 1 else 0.0
+            return mean <= 0.0 and self.z ** 2 * variance <= mean ** 2 * n
         mean = float(np.mean(rewards))
         variance = float(np.var(rewards, ddof=1)) if n > 1 else 0.0
         return mean < best and self.z ** 2 * variance < (best - mean) ** 2 * n
@@ -137,20 +155,22 @@ def evaluate_training(
     strategy: EvaluationStrategy,
     best: float | None,
     batch: int = 1,
+    best_rewards: Sequence[float] | None = None,
 ) -> list[EpisodeResult]:
     """Play training episodes until the strategy says the score is settled.
 
     `play(seeds)` returns one episode per seed. With `batch` > 1 (parallel workers) seeds
     are played `batch` at a time; the rule is still applied after each episode in seed
     order and anything played past its stopping point is dropped, so the outcome is the
-    same as one at a time.
+    same as one at a time. ``best_rewards``: the best set's training rewards in seed order,
+    for a paired strategy.
     """
     results: list[EpisodeResult] = []
     seeds = strategy.training_seeds()
     for start in range(0, len(seeds), batch):
         for result in play(seeds[start:start + batch]):
             results.append(result)
-            if strategy.should_stop([r.reward for r in results], best):
+            if strategy.should_stop([r.reward for r in results], best, best_rewards):
                 return results
     return results
 

@@ -98,6 +98,7 @@ class _Stage:
     optimizer: Optimizer
     best_value: float | None = None
     best_params: dict[str, Any] | None = None
+    best_rewards: tuple[float, ...] | None = None  # the best set's training rewards, in seed order
     evaluations: int = 0
     batch_start_best: float | None = None
 
@@ -108,6 +109,7 @@ class _OpenBatch:
     their turn (by slot)."""
 
     record: Batch
+    best_rewards: tuple[float, ...] | None = None  # the stage's best set's at the batch's start
     results: dict[int, tuple[dict, ...]] = field(default_factory=dict)
 
     @property
@@ -230,14 +232,15 @@ class Tuner:
         values.update(stage_params)
         return values
 
-    def _after_evaluation(self, stage: _Stage, params: dict[str, Any], value: float) -> None:
+    def _after_evaluation(self, stage: _Stage, record: Evaluation) -> None:
         """Update stage bookkeeping; in cascaded mode maybe move to the next stage.
 
         Called identically while running and while replaying the journal, which is what
         makes resume exact."""
         stage.evaluations += 1
-        if stage.best_value is None or value > stage.best_value:
-            stage.best_value, stage.best_params = value, dict(params)
+        if stage.best_value is None or record.value > stage.best_value:
+            stage.best_value, stage.best_params = record.value, dict(record.params)
+            stage.best_rewards = tuple(float(e["reward"]) for e in record.episodes)
         index = len(self.stages) - 1
         last = index == len(self.stage_trees) - 1
         if self.config.cascaded and not last and stage.evaluations % self.config.cascade_batch == 0:
@@ -323,7 +326,7 @@ class Tuner:
         """Re-enter the journal's records after the header, in order (record k is on line k + 2)."""
         for line, record in enumerate(records, start=2):
             if isinstance(record, Batch):
-                self._batch = _OpenBatch(record)
+                self._batch = _OpenBatch(record, self.stages[-1].best_rewards)
             elif isinstance(record, BatchResult):
                 if self._batch is None or record.first != self._batch.record.first:
                     raise BebopError([Diagnostic(str(self.folder.journal_file), line, 1,
@@ -387,7 +390,7 @@ class Tuner:
             if s.stopping is None and stop is not None and _passes(candidate, stop):
                 s.stopping = candidate
         s.curve.add(record)
-        self._after_evaluation(stage, record.params, record.value)
+        self._after_evaluation(stage, record)
 
     def _done(self) -> str | None:
         c, s = self.config, self.state
@@ -443,7 +446,8 @@ class Tuner:
                     suggest_seconds = time.perf_counter() - clock
                     values = self._full_values(params)
                     episodes = evaluate_training(lambda seeds: self.executor.play(index, values, seeds),
-                                                 self.strategy, stage.best_value, batch=self.executor.workers)
+                                                 self.strategy, stage.best_value, batch=self.executor.workers,
+                                                 best_rewards=stage.best_rewards)
                     self._finish(index, params, [e.to_json() for e in episodes], started, suggest_seconds)
                 reason = self._done()
             self._play_heldout()
@@ -496,7 +500,8 @@ class Tuner:
             clock = time.perf_counter()
             proposals = stage.optimizer.suggest_batch(self.config.parallel_evals)
             suggest_seconds = time.perf_counter() - clock
-            self._batch = _OpenBatch(Batch(self.state.evaluations, index, tuple(proposals), stage.best_value))
+            self._batch = _OpenBatch(Batch(self.state.evaluations, index, tuple(proposals), stage.best_value),
+                                     stage.best_rewards)
             with _signals_held():
                 self.folder.append(self._batch.record)
         batch, results = self._batch.record, self._batch.results
@@ -505,7 +510,8 @@ class Tuner:
 
         def evaluate(slot: int) -> tuple[int, tuple[dict, ...]]:
             values = self._full_values(proposals[slot])
-            episodes = evaluate_training(lambda seeds: self.executor.play(index, values, seeds), self.strategy, batch.best)
+            episodes = evaluate_training(lambda seeds: self.executor.play(index, values, seeds), self.strategy, batch.best,
+                                         best_rewards=self._batch.best_rewards)
             return slot, tuple(e.to_json() for e in episodes)
 
         todo = [slot for slot in range(done, len(proposals)) if slot not in results]

@@ -12,7 +12,7 @@ tasks:
   - tasks/metaworld/bin-picking.goal
   - tasks/fetch/push.goal
   - tasks/fetch/slide.goal
-methods: [bebop-scratch, optuna-tpe, cmaes, random, smac]
+methods: [bebop-scratch, bebop-scratch-paired, optuna-tpe, cmaes, random, smac]
 repetitions: 3
 budget_steps: 100000
 stop_success: 0.95

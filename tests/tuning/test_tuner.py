@@ -206,3 +206,16 @@ def test_sigterm_stops_a_cli_run_cleanly_and_resume_continues(tmp_path):
     subprocess.run([sys.executable, "-m", "bebop_dsl", "tune", "--resume", str(run), "--budget-evals", str(done + 3),
                     "--quiet"], env=env, check=True, capture_output=True)
     assert [r[0] for r in evaluations(run)] == list(range(done + 3))
+
+
+@pytest.mark.slow
+def test_a_paired_run_resumes_exactly_and_plays_no_more_than_the_unpaired_one(tmp_path):
+    """evaluation adaptive-paired: the best set's episodes are rebuilt from the journal on
+    resume, so a run split in two is the run made at once."""
+    Tuner(toy_tree(), tmp_path / "whole", config(evaluation="adaptive-paired")).run()
+    Tuner(toy_tree(), tmp_path / "parts", config(evaluation="adaptive-paired", budget_evals=13)).run()
+    Tuner(toy_tree(), tmp_path / "parts", config(evaluation="adaptive-paired")).run(resume=True)
+    assert evaluations(tmp_path / "parts") == evaluations(tmp_path / "whole")
+    journal = RunFolder(tmp_path / "whole").read_journal()
+    assert journal.header.config["evaluation"] == "adaptive-paired"
+    assert all(3 <= len(r.episodes) <= 20 for r in journal.evaluations[1:])
