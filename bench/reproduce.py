@@ -136,8 +136,6 @@ def finished(run_dir: Path, budget_steps: int) -> bool:
 
 
 INTERRUPTED = 130  # bebop tune's exit status after Ctrl-C
-STOP = threading.Event()
-
 
 
 class Children:
@@ -167,9 +165,13 @@ class Children:
             with self._lock:
                 self._running.discard(child)
 
+    def stop(self) -> None:
+        """Start nothing more (a child was interrupted, or Ctrl-C): the running ones go on."""
+        self.stopping.set()
+
     def terminate(self) -> None:
         """Start nothing more, and send SIGTERM to every running child."""
-        self.stopping.set()
+        self.stop()
         with self._lock:
             for child in self._running:
                 if child.poll() is None:
@@ -187,6 +189,7 @@ class Children:
 
 CHILDREN = Children()
 
+
 def run_one(task: str, method: str, rep: int, tree: Path, args) -> tuple[str, int, float]:
     run_dir = Path(args.runs) / task / method / f"rep{rep}"
     name = f"{task}/{method}/rep{rep}"
@@ -199,7 +202,7 @@ def run_one(task: str, method: str, rep: int, tree: Path, args) -> tuple[str, in
         command = bebop("tune", "--resume", str(run_dir), *budget, "--quiet")
     else:
         command = bebop("tune", str(tree), "--out", str(run_dir), "--seed", str(rep), *budget, *METHODS[method], "--quiet")
-    if STOP.is_set():  # an earlier run was interrupted: start no more
+    if CHILDREN.stopping.is_set():  # an earlier run was interrupted: start no more
         return name, INTERRUPTED, 0.0
     start = time.monotonic()
     with open(log, "a", encoding="utf-8") as f:
@@ -207,7 +210,7 @@ def run_one(task: str, method: str, rep: int, tree: Path, args) -> tuple[str, in
     if code is None:
         return name, INTERRUPTED, 0.0
     if code == INTERRUPTED:
-        STOP.set()
+        CHILDREN.stop()
     return name, code, time.monotonic() - start
 
 

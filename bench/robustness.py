@@ -23,7 +23,8 @@ are swept, the randomized one into OUT/<name>/randomized, and tabulated side by 
 
       - {name: lift-mass, run: seven/lift/bebop-scratch/rep0, perturb: bench/robustness/lift-mass.yaml,
          randomize: bench/robustness/lift-mass-hardest.yaml}
- ``table`` writes the section between ``<!-- robustness -->`` and
+
+``table`` writes the section between ``<!-- robustness -->`` and
 ``<!-- /robustness -->`` of bench/RESULTS.md: per sweep, one line per level and loop with the
 successes, the Wilson 95 % interval, the mean steps, how many episodes a disturbance happened
 in, and the failures by reason; and copies each sweep's plot beside RESULTS.md
@@ -41,11 +42,12 @@ from pathlib import Path
 import yaml
 
 from bebop_dsl.errors import BebopError, read_text
+from bebop_dsl.tuning.run_folder import RunFolder
 from bebop_dsl.yamlfile import parse_settings
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "bench"))
-from reproduce import CHILDREN  # noqa: E402  (the bench scripts are not a package)
+from reproduce import CHILDREN, finished  # noqa: E402  (the bench scripts are not a package)
 from suite import replace_between  # noqa: E402
 
 RESULTS = ROOT / "bench" / "RESULTS.md"
@@ -107,7 +109,7 @@ def _randomized_tree(sweep: dict, run_folder: Path, folder: Path) -> tuple[Path 
     """The final tree of the run tuned under the sweep's `randomize` file (tuned, or resumed,
     here first when it is not finished), or None and why not."""
     tuned = folder / "tuned"
-    if (tuned / "tuned.json").exists() and (tuned / "summary.json").exists():
+    if finished(tuned, 0):  # any end but an interrupt is final; an interrupted run is resumed
         return tuned / "tuned.json", "tuned before"
     if (tuned / "journal.jsonl").exists():
         command = [sys.executable, "-m", "bebop_dsl", "tune", "--resume", str(tuned), "--quiet"]
@@ -193,14 +195,12 @@ def sweep_table(document: dict, randomized: dict | None = None) -> list[str]:
     return lines
 
 
-def _tuned_line(summary_path: Path, randomize: str) -> str:
+def _tuned_line(tuned: Path, randomize: str) -> str:
     """What the randomized tuning run came to, from its summary.json."""
-    summary = json.loads(summary_path.read_text(encoding="utf-8"))
-    steps = summary.get("training_steps", summary.get("steps"))
-    solved = "solved" if summary.get("solved") else "not solved"
-    counted = f" after {steps:,} training steps" if isinstance(steps, int) else ""
+    summary = RunFolder(tuned).read_summary()
+    solved = "solved" if summary.solved else "not solved"
     return (f"Beside it, the same tree tuned from scratch under `{randomize}` (`bebop tune --randomize`, "
-            f"the run's own settings and seeds): {solved}{counted}.")
+            f"the run's own settings and seeds): {solved} after {summary.training_steps:,} training steps.")
 
 
 def table(sweeps: dict, out: Path, results: Path = RESULTS) -> str:
@@ -222,7 +222,7 @@ def table(sweeps: dict, out: Path, results: Path = RESULTS) -> str:
                   f"`{sweep['perturb']}`, {seeds['episodes']} seeds from {seeds['first']} per level"
                   + (", the open loop beside" if document["open_loop"] else "") + "."]
         if randomized is not None:
-            parts.append(_tuned_line(out / sweep["name"] / "tuned" / "summary.json", sweep["randomize"]))
+            parts.append(_tuned_line(out / sweep["name"] / "tuned", sweep["randomize"]))
         parts.append("")
         parts += sweep_table(document, randomized)
         plot = out / sweep["name"] / "robustness.png"

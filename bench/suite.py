@@ -53,7 +53,6 @@ import math
 import re
 import subprocess
 import sys
-import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -362,9 +361,8 @@ def finished(folder: Path, suite: Suite) -> bool:
 class _Runner:
     def __init__(self, suite: Suite, runs: Path, commit: str):
         self.suite, self.runs, self.commit = suite, runs, commit
-        self.stop = threading.Event()
         self.trees: dict[str, Path] = {}
-        self.children = reproduce.Children()
+        self.children = reproduce.Children()  # its stopping is the runner's: no new run starts
 
     def tree(self, task: Task) -> Path | None:
         """The task's tree (compiled into RUNS/trees/); None when it does not compile (the
@@ -381,7 +379,7 @@ class _Runner:
         name = f"{task.name}/{method}/rep{rep}"
         run = RunFolder(folder)
         if finished(folder, self.suite):
-            if run.heldout_file.exists() or self.stop.is_set():
+            if run.heldout_file.exists() or self.children.stopping.is_set():
                 return name, "skipped (finished)"
             command = reproduce.bebop("evaluate", str(folder), "--episodes", str(self.suite.heldout_episodes))
             status = "finished; held-out set played"
@@ -395,7 +393,7 @@ class _Runner:
             command = reproduce.bebop("tune", str(self.trees[task.name]), "--out", str(folder),
                                       *tune_settings(self.suite, rep), *reproduce.METHODS[method], "--quiet")
             status = "started"
-        if self.stop.is_set():  # an earlier run was interrupted: start no more
+        if self.children.stopping.is_set():  # an earlier run was interrupted: start no more
             return name, "not started"
         folder.parent.mkdir(parents=True, exist_ok=True)
         with open(folder.parent / f"rep{rep}.commits", "a", encoding="utf-8") as f:
@@ -407,7 +405,7 @@ class _Runner:
             return name, "not started"
         seconds = time.monotonic() - start
         if code == INTERRUPTED:
-            self.stop.set()
+            self.children.stop()
             return name, f"stopped after {seconds:.0f} s; run the same command to resume it"
         if code != 0:
             return name, f"exit {code}, see {folder.parent / f'rep{rep}.log'}"
@@ -426,10 +424,8 @@ def run_suite(suite: Suite, runs: Path, jobs: int | None = None) -> int:
                 failures += status.startswith("exit")
                 print(f"{name:<40} {status}", flush=True)
     except KeyboardInterrupt:
-        runner.stop.set()
+        runner.children.stop()
     if runner.children.stopping.is_set():
-        runner.stop.set()
-    if runner.stop.is_set():
         print("stopped: finished evaluations are kept; run the same command again to resume", flush=True)
         return INTERRUPTED
     return 1 if failures else 0
