@@ -86,6 +86,18 @@ def load_sweeps(path: Path) -> dict:
         if sweep["name"] in names:
             fail(where, f"sweep name {sweep['name']!r} is used twice")
         names.add(sweep["name"])
+        values = {key.value: value for key, value in node.value}
+        for key in ("name", "run", "perturb", "title", "randomize"):
+            if key in sweep and not isinstance(sweep[key], str):
+                mark = values[key].start_mark
+                fail((mark.line + 1, mark.column + 1), f"`{key}` is a text (a name or a path)")
+        if "open_loop" in sweep and not isinstance(sweep["open_loop"], bool):
+            mark = values["open_loop"].start_mark
+            fail((mark.line + 1, mark.column + 1), "`open_loop` is true or false")
+        if "randomize" in sweep and not (ROOT / sweep["randomize"]).is_file():
+            mark = values["randomize"].start_mark
+            fail((mark.line + 1, mark.column + 1), f"no perturbation file {sweep['randomize']!r} (paths are "
+                                                   "relative to the repository)")
     return {"episodes": episodes, "sweeps": data["sweeps"]}
 
 
@@ -205,6 +217,7 @@ def _tuned_line(tuned: Path, randomize: str) -> str:
 
 def table(sweeps: dict, out: Path, results: Path = RESULTS) -> str:
     """The robustness section of RESULTS.md, written between its markers; returned too."""
+    results.parent.mkdir(parents=True, exist_ok=True)
     parts = []
     for sweep in sweeps["sweeps"]:
         path = out / sweep["name"] / "robustness.json"
@@ -232,7 +245,8 @@ def table(sweeps: dict, out: Path, results: Path = RESULTS) -> str:
             parts += ["", f"![{title}]({name})"]
         parts.append("")
     section = "\n".join(parts).rstrip()
-    results.write_text(replace_between(results.read_text(encoding="utf-8"), BEGIN, END, section), encoding="utf-8")
+    text = results.read_text(encoding="utf-8") if results.exists() else "# Results\n"
+    results.write_text(replace_between(text, BEGIN, END, section), encoding="utf-8")
     return section
 
 

@@ -849,6 +849,7 @@ def write_table(suite: Suite, runs: Path, results: Path, commit: str | None = No
     curves, profiles = f"suite-{suite.name}-curves.png", f"suite-{suite.name}-profiles.png"
     section = section_markdown(suite, table, commit, curves, profiles)
     text = results.read_text(encoding="utf-8") if results.exists() else "# Results\n"
+    results.parent.mkdir(parents=True, exist_ok=True)
     results.write_text(replace_section(text, suite.name, section), encoding="utf-8")
     plot_curves(suite, table, results.parent / curves)
     plot_profiles(suite, table, results.parent / profiles)

@@ -67,6 +67,10 @@ def test_sweeps_are_run_once_and_tabulated_between_the_markers(bench, tmp_path, 
     ("sweeps:\n  - {name: a, run: r, perturb: p, oops: 1}\n", "unknown key(s) oops"),
     ("sweeps:\n  - {name: a, run: r, perturb: p}\n  - {name: a, run: r, perturb: p}\n", "used twice"),
     ("episodes: 0\nsweeps:\n  - {name: a, run: r, perturb: p}\n", "`episodes` is a whole number"),
+    ("sweeps:\n  - {name: a, run: r, perturb: p, randomize: [1, 2]}\n", "s.yaml:2:46: error: `randomize` is a text"),
+    ("sweeps:\n  - {name: a, run: r, perturb: p, randomize: nothere.yaml}\n",
+     "s.yaml:2:46: error: no perturbation file 'nothere.yaml'"),
+    ("sweeps:\n  - {name: a, run: r, perturb: p, open_loop: 3}\n", "s.yaml:2:46: error: `open_loop` is true or false"),
 ])
 def test_bad_sweeps_files_are_refused(bench, tmp_path, text, problem):
     (tmp_path / "s.yaml").write_text(text)
