@@ -110,7 +110,8 @@ class TuneConfig:
                                 "term (the paper's), or the trees alone.", str,
                                 choices=("distance", "trees"), flag="--uncertainty")
     evaluation: str = _setting("adaptive", "Episodes per parameter set: adaptive (3..20), adaptive-paired (3..20, compared with the best set "
-                               "seed by seed), fixed-1, fixed-20 or "
+                               "seed by seed), adaptive-race (adaptive, and a set stops once it failed more "
+                               "episodes than one at --stop-success may of 20), fixed-1, fixed-20 or "
                                "fixed-N.", str, flag="--evaluation", metavar="STRATEGY", check=_evaluation_problem)
     reward: str | None = _setting(None, "Train on this reward instead of the tree's own (goal or env): an "
                                   "ablation; the goal file says which reward a task uses.", str, nullable=True,

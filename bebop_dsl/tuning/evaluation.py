@@ -4,7 +4,10 @@ This is the paper's intensifier (docs/method.md). Every parameter set of a run i
 the same training seeds so their rewards compare fairly. After the first three episodes it
 keeps going only while it could still beat the best so far: it stops once its mean is below
 the best and z²·σ² < (best − mean)²·n, i.e. the best lies outside its 95 % confidence
-interval (z = 1.96); at most 20 episodes. `fixed` modes are the ablations.
+interval (z = 1.96); at most 20 episodes. `fixed` modes are the ablations. `adaptive-race`
+also stops a set once it has failed more of its training episodes than a set at the run's
+success target may fail of 20: its value is then known well enough to rank it, and it is no
+solution.
 
 A run plays four sets of seeds, each a range of consecutive seeds, pairwise disjoint:
 
@@ -24,6 +27,7 @@ says when a configuration breaks that.
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 from typing import Callable, Sequence
 
 import numpy as np
@@ -60,19 +64,32 @@ class EvaluationStrategy:
     heldout_seed: int = HELDOUT_SEED
     heldout_episodes: int = 100
     paired: bool = False  # compare with the best set episode by episode, on the same seeds
+    race_failures: int | None = None  # stop a set once more of its training episodes failed than this
+
+    @staticmethod
+    def tolerated_failures(success_target: float | None, episodes: int = 20) -> int:
+        """The failures a set at ``success_target`` (0.95 when None) may have of ``episodes``:
+        1 of 20 at 0.95, none at 1.0."""
+        target = 0.95 if success_target is None else success_target
+        return episodes - math.ceil(round(target * episodes, 9))
 
     @classmethod
     def named(cls, name: str, **overrides) -> "EvaluationStrategy":
         """'adaptive' (the paper), 'adaptive-paired' (the same, the comparison with the best set
-        made seed by seed), 'fixed-1' or 'fixed-20' (the paper's ablations), 'fixed-N'."""
+        made seed by seed), 'adaptive-race' (adaptive, and a set stops once it failed more
+        episodes than ``race_failures``, 1 unless given), 'fixed-1' or 'fixed-20' (the paper's
+        ablations), 'fixed-N'. ``race_failures`` is ignored by the other strategies."""
+        race = overrides.pop("race_failures", None)
         if name == "adaptive":
             return cls(**overrides)
         if name == "adaptive-paired":
             return cls(paired=True, **overrides)
+        if name == "adaptive-race":
+            return cls(race_failures=1 if race is None else race, **overrides)
         if name.startswith("fixed-") and name[6:].isdigit() and int(name[6:]) > 0:
             n = int(name[6:])
             return cls(mode="fixed", min_episodes=n, max_episodes=n, **overrides)
-        raise ValueError(f"unknown evaluation strategy {name!r} (adaptive, adaptive-paired, fixed-1, fixed-20, fixed-N)")
+        raise ValueError(f"unknown evaluation strategy {name!r} (adaptive, adaptive-paired, adaptive-race, fixed-1, fixed-20, fixed-N)")
 
     def training_seeds(self) -> list[int]:
         return [self.train_seed + k for k in range(self.max_episodes)]
@@ -120,7 +137,7 @@ class EvaluationStrategy:
         return problems
 
     def should_stop(self, rewards: Sequence[float], best: float | None,
-                    best_rewards: Sequence[float] | None = None) -> bool:
+                    best_rewards: Sequence[float] | None = None, failures: int = 0) -> bool:
         """After len(rewards) episodes, is this parameter set's score settled?
 
         Adaptive: once its mean is below the best set's mean by more than z standard errors.
@@ -128,12 +145,18 @@ class EvaluationStrategy:
         seed order): once the episode-by-episode differences from the best set are at most zero
         by z standard errors, so a set that plays its first episodes exactly as the best one did
         (a parameter these episodes do not depend on) stops there rather than replaying all of
-        them; without the best set's episodes, as adaptive.
+        them; without the best set's episodes, as adaptive. Racing (``race_failures``): also
+        once ``failures`` (of these episodes) exceed it, after the first three, with or without
+        a best set.
         """
         n = len(rewards)
         if n >= self.max_episodes:
             return True
-        if self.mode == "fixed" or n < self.min_episodes or best is None:
+        if self.mode == "fixed" or n < self.min_episodes:
+            return False
+        if self.race_failures is not None and failures > self.race_failures:
+            return True
+        if best is None:
             return False
         if self.paired and best_rewards is not None and len(best_rewards) >= n:
             differences = np.asarray(rewards, float) - np.asarray(best_rewards[:n], float)
@@ -170,7 +193,8 @@ def evaluate_training(
     for start in range(0, len(seeds), batch):
         for result in play(seeds[start:start + batch]):
             results.append(result)
-            if strategy.should_stop([r.reward for r in results], best, best_rewards):
+            failures = sum(not r.success for r in results)
+            if strategy.should_stop([r.reward for r in results], best, best_rewards, failures):
                 return results
     return results
 

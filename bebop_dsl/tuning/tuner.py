@@ -73,6 +73,7 @@ def evaluation_strategy(config: TuneConfig) -> EvaluationStrategy:
         confirmation_episodes=config.confirmation_episodes,
         heldout_seed=config.heldout_seed,
         heldout_episodes=config.heldout_episodes,
+        race_failures=EvaluationStrategy.tolerated_failures(config.stop_success),
     )
 
 

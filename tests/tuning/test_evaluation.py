@@ -37,3 +37,22 @@ def test_the_paired_rule_compares_with_the_best_set_seed_by_seed():
     # without the best set's episodes (the first evaluation of a stage), as adaptive
     assert paired.should_stop([1.0, 1.1, 0.9], 100.0) == unpaired.should_stop([1.0, 1.1, 0.9], 100.0)
     assert paired.should_stop([1.0] * 20, 100.0, best)  # at most 20
+
+
+def test_the_race_stops_a_set_that_has_failed_more_than_a_solution_may():
+    """Meta-World peg-insert-side: the defaults and the first screen point succeeded on 3 of 20
+    training episodes, each played in full (about 9,000 steps) because its mean was above the
+    best's; a set at a 95 % target may fail one of 20, so the race stops it at its second
+    failure."""
+    race = EvaluationStrategy.named("adaptive-race", race_failures=EvaluationStrategy.tolerated_failures(0.95))
+    assert race.race_failures == 1
+    assert race.should_stop([900.0, 100.0, 120.0], best=None, failures=2)  # no best needed
+    assert race.should_stop([900.0, 100.0, 120.0], best=50.0, failures=2)  # above the best: still no solution
+    assert not race.should_stop([900.0, 100.0], best=None, failures=2)  # fewer than 3 episodes
+    assert not race.should_stop([900.0, 880.0, 120.0], best=500.0, failures=1)  # one failure is tolerated
+    assert race.should_stop([900.0] * 20, best=500.0, failures=0)  # at most 20
+    adaptive = EvaluationStrategy.named("adaptive", race_failures=1)  # only the race strategy races
+    assert adaptive.race_failures is None and not adaptive.should_stop([900.0, 100.0, 120.0], best=50.0, failures=2)
+    assert EvaluationStrategy.tolerated_failures(1.0) == 0
+    assert EvaluationStrategy.tolerated_failures(0.9) == 2
+    assert EvaluationStrategy.tolerated_failures(None) == 1
