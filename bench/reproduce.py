@@ -31,7 +31,8 @@ the same evaluation strategy), and the reward ablation uniform-env-reward / unif
 (a uniform design, trained on the environment's reward or the goal reward); the search variants
 bebop-prior (a πBO prior at the tree's defaults), bebop-small (a 10-point initial design),
 bebop-prior-small (both) and bebop-coordinate (a one-parameter-at-a-time design around the
-defaults); and the peers optuna-tpe, smac and cmaes (`pip install -e ".[peers]"`),
+defaults); and the peers optuna-tpe, smac and cmaes (`pip install -e ".[peers]"`), and random search and
+the peers with bebop-scratch-race's evaluation (optuna-tpe-race, smac-race, cmaes-race, random-race),
 each through the same tuner, evaluation, seeds and budget; parallel evaluation
 bebop-scratch-pe2/-pe4 (--parallel-evals N), bebop-scratch-w2/-w4 (N episode workers) and
 bebop-scratch-ray-pe2/-pe4 (parallel evaluation on Ray actors), and the same six on a task file with
@@ -81,6 +82,9 @@ METHODS = {
     "optuna-tpe": ["--search", "optuna-tpe"],
     "smac": ["--search", "smac"],
     "cmaes": ["--search", "cmaes"],
+    # the peers with the race evaluation (bebop-scratch-race's rule): what the rule gives any search
+    **{f"{peer}-race": ["--search", peer, "--evaluation", "adaptive-race"] for peer in ("optuna-tpe", "smac", "cmaes")},
+    "random-race": ["--search", "random", "--evaluation", "adaptive-race"],
     "uniform-env-reward": ["--design-start", "random", "--design", "random", "--reward", "env"],
     "uniform-goal-reward": ["--design-start", "random", "--design", "random", "--reward", "goal"],
 }
