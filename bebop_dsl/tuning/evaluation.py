@@ -6,8 +6,8 @@ keeps going only while it could still beat the best so far: it stops once its me
 the best and z²·σ² < (best − mean)²·n, i.e. the best lies outside its 95 % confidence
 interval (z = 1.96); at most 20 episodes. `fixed` modes are the ablations. `adaptive-race`
 also stops a set once it has failed more of its training episodes than a set at the run's
-success target may fail of 20: its value is then known well enough to rank it, and it is no
-solution.
+success target may fail of 20 (a set above the best after 10 episodes at least): it is no
+solution, and a few episodes rank it.
 
 A run plays four sets of seeds, each a range of consecutive seeds, pairwise disjoint:
 
@@ -146,8 +146,8 @@ class EvaluationStrategy:
         by z standard errors, so a set that plays its first episodes exactly as the best one did
         (a parameter these episodes do not depend on) stops there rather than replaying all of
         them; without the best set's episodes, as adaptive. Racing (``race_failures``): also
-        once ``failures`` (of these episodes) exceed it, after the first three, with or without
-        a best set.
+        once ``failures`` (of these episodes) exceed it, after the first three if its mean is
+        not above the best's, after half of ``max_episodes`` if it is (or there is no best).
         """
         n = len(rewards)
         if n >= self.max_episodes:
@@ -155,7 +155,10 @@ class EvaluationStrategy:
         if self.mode == "fixed" or n < self.min_episodes:
             return False
         if self.race_failures is not None and failures > self.race_failures:
-            return True
+            # A set that would be the new best sets the bar for every later one: its mean is
+            # taken over half the training seeds at least.
+            if (best is not None and float(np.mean(rewards)) <= best) or 2 * n >= self.max_episodes:
+                return True
         if best is None:
             return False
         if self.paired and best_rewards is not None and len(best_rewards) >= n:

@@ -43,16 +43,21 @@ def test_the_race_stops_a_set_that_has_failed_more_than_a_solution_may():
     """Meta-World peg-insert-side: the defaults and the first screen point succeeded on 3 of 20
     training episodes, each played in full (about 9,000 steps) because its mean was above the
     best's; a set at a 95 % target may fail one of 20, so the race stops it at its second
-    failure."""
+    failure, after three episodes if it is no better than the best, after ten if it is (it sets
+    the bar for every later set: on lever-pull, bests taken over four to six episodes held no
+    later set above them, and the final trees were worse)."""
     race = EvaluationStrategy.named("adaptive-race", race_failures=EvaluationStrategy.tolerated_failures(0.95))
     assert race.race_failures == 1
-    assert race.should_stop([900.0, 100.0, 120.0], best=None, failures=2)  # no best needed
-    assert race.should_stop([900.0, 100.0, 120.0], best=50.0, failures=2)  # above the best: still no solution
-    assert not race.should_stop([900.0, 100.0], best=None, failures=2)  # fewer than 3 episodes
+    assert race.should_stop([100.0, 120.0, 900.0], best=500.0, failures=2)  # not above the best
+    assert not race.should_stop([900.0, 100.0, 1200.0], best=500.0, failures=2)  # above it: a new best...
+    assert race.should_stop([900.0, 100.0, 1200.0] + [900.0] * 7, best=500.0, failures=2)  # ...of 10 at least
+    assert not race.should_stop([900.0, 100.0, 120.0], best=None, failures=2)  # the first set too
+    assert race.should_stop([900.0, 100.0, 120.0] + [900.0] * 7, best=None, failures=2)
+    assert not race.should_stop([100.0, 120.0], best=500.0, failures=2)  # fewer than 3 episodes
     assert not race.should_stop([900.0, 880.0, 120.0], best=500.0, failures=1)  # one failure is tolerated
     assert race.should_stop([900.0] * 20, best=500.0, failures=0)  # at most 20
     adaptive = EvaluationStrategy.named("adaptive", race_failures=1)  # only the race strategy races
-    assert adaptive.race_failures is None and not adaptive.should_stop([900.0, 100.0, 120.0], best=50.0, failures=2)
+    assert adaptive.race_failures is None and not adaptive.should_stop([100.0, 120.0, 900.0], best=500.0, failures=2)
     assert EvaluationStrategy.tolerated_failures(1.0) == 0
     assert EvaluationStrategy.tolerated_failures(0.9) == 2
     assert EvaluationStrategy.tolerated_failures(None) == 1
