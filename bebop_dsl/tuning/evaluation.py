@@ -146,8 +146,9 @@ class EvaluationStrategy:
         by z standard errors, so a set that plays its first episodes exactly as the best one did
         (a parameter these episodes do not depend on) stops there rather than replaying all of
         them; without the best set's episodes, as adaptive. Racing (``race_failures``): also
-        once ``failures`` (of these episodes) exceed it, after the first three if its mean is
-        not above the best's, after half of ``max_episodes`` if it is (or there is no best).
+        once ``failures`` (of these episodes) exceed it, after the first three if it does no better
+        than the best set on the seeds both played, after half of ``max_episodes`` if it does
+        (or there is no best).
         """
         n = len(rewards)
         if n >= self.max_episodes:
@@ -157,7 +158,7 @@ class EvaluationStrategy:
         if self.race_failures is not None and failures > self.race_failures:
             # A set that would be the new best sets the bar for every later one: its mean is
             # taken over half the training seeds at least.
-            if (best is not None and float(np.mean(rewards)) <= best) or 2 * n >= self.max_episodes:
+            if 2 * n >= self.max_episodes or not _above(rewards, best, best_rewards):
                 return True
         if best is None:
             return False
@@ -169,6 +170,19 @@ class EvaluationStrategy:
         mean = float(np.mean(rewards))
         variance = float(np.var(rewards, ddof=1)) if n > 1 else 0.0
         return mean < best and self.z ** 2 * variance < (best - mean) ** 2 * n
+
+
+def _above(rewards: Sequence[float], best: float | None, best_rewards: Sequence[float] | None) -> bool:
+    """Whether these episodes do better than the best set: on the seeds both played when the
+    best set's episodes are known (every set plays the same training seeds, and a seed hard for
+    one is hard for all, so a set stopped at its early failures would look worse than a best
+    whose mean runs over easier later seeds), else by the best's mean."""
+    if best is None:
+        return True
+    if best_rewards:
+        common = min(len(rewards), len(best_rewards))
+        return float(np.mean(rewards[:common])) > float(np.mean(best_rewards[:common]))
+    return float(np.mean(rewards)) > best
 
 
 def _span(seeds: tuple[int, int]) -> str:
