@@ -6,8 +6,7 @@ keeps going only while it could still beat the best so far: it stops once its me
 the best and z²·σ² < (best − mean)²·n, i.e. the best lies outside its 95 % confidence
 interval (z = 1.96); at most 20 episodes. `fixed` modes are the ablations. `adaptive-race`
 also stops a set once it has failed more of its training episodes than a set at the run's
-success target may fail of 20 (a set above the best after 10 episodes at least): it is no
-solution, and a few episodes rank it.
+success target may fail of 20: it is no solution, and a few episodes rank it.
 
 A run plays four sets of seeds, each a range of consecutive seeds, pairwise disjoint:
 
@@ -146,9 +145,8 @@ class EvaluationStrategy:
         by z standard errors, so a set that plays its first episodes exactly as the best one did
         (a parameter these episodes do not depend on) stops there rather than replaying all of
         them; without the best set's episodes, as adaptive. Racing (``race_failures``): also
-        once ``failures`` (of these episodes) exceed it, after the first three if it does no better
-        than the best set on the seeds both played, after half of ``max_episodes`` if it does
-        (or there is no best).
+        once ``failures`` (of these episodes) exceed it, after the first three, with or without
+        a best set.
         """
         n = len(rewards)
         if n >= self.max_episodes:
@@ -156,10 +154,7 @@ class EvaluationStrategy:
         if self.mode == "fixed" or n < self.min_episodes:
             return False
         if self.race_failures is not None and failures > self.race_failures:
-            # A set that would be the new best sets the bar for every later one: its mean is
-            # taken over half the training seeds at least.
-            if 2 * n >= self.max_episodes or not _above(rewards, best, best_rewards):
-                return True
+            return True
         if best is None:
             return False
         if self.paired and best_rewards is not None and len(best_rewards) >= n:
@@ -170,19 +165,6 @@ class EvaluationStrategy:
         mean = float(np.mean(rewards))
         variance = float(np.var(rewards, ddof=1)) if n > 1 else 0.0
         return mean < best and self.z ** 2 * variance < (best - mean) ** 2 * n
-
-
-def _above(rewards: Sequence[float], best: float | None, best_rewards: Sequence[float] | None) -> bool:
-    """Whether these episodes do better than the best set: on the seeds both played when the
-    best set's episodes are known (every set plays the same training seeds, and a seed hard for
-    one is hard for all, so a set stopped at its early failures would look worse than a best
-    whose mean runs over easier later seeds), else by the best's mean."""
-    if best is None:
-        return True
-    if best_rewards:
-        common = min(len(rewards), len(best_rewards))
-        return float(np.mean(rewards[:common])) > float(np.mean(best_rewards[:common]))
-    return float(np.mean(rewards)) > best
 
 
 def _span(seeds: tuple[int, int]) -> str:

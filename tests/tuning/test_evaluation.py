@@ -43,31 +43,19 @@ def test_the_race_stops_a_set_that_has_failed_more_than_a_solution_may():
     """Meta-World peg-insert-side: the defaults and the first screen point succeeded on 3 of 20
     training episodes, each played in full (about 9,000 steps) because its mean was above the
     best's; a set at a 95 % target may fail one of 20, so the race stops it at its second
-    failure, after three episodes if it is no better than the best (on the seeds both played,
-    when the best's episodes are known), after ten if it is (it sets
-    the bar for every later set: on lever-pull, bests taken over four to six episodes held no
-    later set above them, and the final trees were worse)."""
+    failure, whatever its mean. (Playing a set that would be the new best on to ten episodes,
+    by its mean or seed by seed, solved dial-turn later or not at all: every set there fails
+    the same early seeds, and stopping each at them compares them on the same ones.)"""
     race = EvaluationStrategy.named("adaptive-race", race_failures=EvaluationStrategy.tolerated_failures(0.95))
     assert race.race_failures == 1
-    assert race.should_stop([100.0, 120.0, 900.0], best=500.0, failures=2)  # not above the best
-    assert not race.should_stop([900.0, 100.0, 1200.0], best=500.0, failures=2)  # above it: a new best...
-    assert race.should_stop([900.0, 100.0, 1200.0] + [900.0] * 7, best=500.0, failures=2)  # ...of 10 at least
-    assert not race.should_stop([900.0, 100.0, 120.0], best=None, failures=2)  # the first set too
-    assert race.should_stop([900.0, 100.0, 120.0] + [900.0] * 7, best=None, failures=2)
-    # Meta-World dial-turn: the best failed the 3rd and 5th training seeds and succeeded on the
-    # next five; a set that also fails those two does as well as the best on the seeds both
-    # played, though its mean over them is below the best's over ten
-    best = [2400.0, 2400.0, 100.0, 2400.0, 100.0] + [2400.0] * 5
-    value = sum(best) / len(best)
-    same = [2400.0, 2400.0, 100.0, 2420.0, 100.0]
-    assert race.should_stop(same, best=value, failures=2)  # by the best's mean: below it
-    assert not race.should_stop(same, best=value, best_rewards=best, failures=2)  # seed by seed: above
-    assert race.should_stop([2300.0, 2400.0, 100.0, 2400.0, 100.0], best=value, best_rewards=best, failures=2)
-    assert not race.should_stop([100.0, 120.0], best=500.0, failures=2)  # fewer than 3 episodes
+    assert race.should_stop([900.0, 100.0, 120.0], best=None, failures=2)  # no best needed
+    assert race.should_stop([900.0, 100.0, 120.0], best=50.0, failures=2)  # above the best: still no solution
+    assert race.should_stop([100.0, 120.0, 900.0], best=500.0, failures=2)
+    assert not race.should_stop([900.0, 100.0], best=None, failures=2)  # fewer than 3 episodes
     assert not race.should_stop([900.0, 880.0, 120.0], best=500.0, failures=1)  # one failure is tolerated
     assert race.should_stop([900.0] * 20, best=500.0, failures=0)  # at most 20
     adaptive = EvaluationStrategy.named("adaptive", race_failures=1)  # only the race strategy races
-    assert adaptive.race_failures is None and not adaptive.should_stop([100.0, 120.0, 900.0], best=500.0, failures=2)
+    assert adaptive.race_failures is None and not adaptive.should_stop([900.0, 100.0, 120.0], best=50.0, failures=2)
     assert EvaluationStrategy.tolerated_failures(1.0) == 0
     assert EvaluationStrategy.tolerated_failures(0.9) == 2
     assert EvaluationStrategy.tolerated_failures(None) == 1

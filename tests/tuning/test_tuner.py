@@ -223,7 +223,7 @@ def test_a_paired_run_resumes_exactly_and_plays_no_more_than_the_unpaired_one(tm
 
 def test_a_racing_run_stops_each_set_at_the_failure_a_solution_may_not_have(tmp_path):
     """evaluation adaptive-race at a 95 % target: no set plays on past its second failure
-    (once it has played ten), some set stops there before 20 episodes, and a run
+    (once it has played three), some set stops there before 20 episodes, and a run
     split in two is the run made at once. Noisy observations make the toy's outcomes differ
     from seed to seed."""
     (tmp_path / "noise.yaml").write_text("perturbations:\n  - {kind: observation_noise, levels: [0.01]}\n")
@@ -233,5 +233,5 @@ def test_a_racing_run_stops_each_set_at_the_failure_a_solution_may_not_have(tmp_
     Tuner(toy_tree(), tmp_path / "parts", config(**settings)).run(resume=True)
     assert evaluations(tmp_path / "parts") == evaluations(tmp_path / "whole")
     played = [r.episodes for r in RunFolder(tmp_path / "whole").read_journal().evaluations]
-    assert all(len(episodes) <= 10 or sum(not e["success"] for e in episodes[:-1]) <= 1 for episodes in played)
+    assert all(len(episodes) <= 3 or sum(not e["success"] for e in episodes[:-1]) <= 1 for episodes in played)
     assert any(len(episodes) < 20 and sum(not e["success"] for e in episodes) == 2 for episodes in played)
