@@ -25,7 +25,8 @@ design), bebop-scratch (bebop tune's own settings on a goal file that sets no de
 the search starts from the domain's generic defaults only; refused for a goal file that sets one),
 bebop-scratch-paired (bebop-scratch with --evaluation adaptive-paired: a set compared with the
 best set seed by seed), bebop-scratch-race (bebop-scratch with --evaluation adaptive-race: a set
-stops once it failed more training episodes than a solution may), bebop-random-design (bebop-scratch with the paper's uniform design: the ablation of the
+stops once it failed more training episodes than a solution may), bebop-mixed-race (that, with a
+uniform point between each two of the coordinate screen's), bebop-random-design (bebop-scratch with the paper's uniform design: the ablation of the
 coordinate design), bebop-uniform (an all-uniform initial design), bebop-cascaded, trees-std (plain across-tree uncertainty), random (random search with
 the same evaluation strategy), and the reward ablation uniform-env-reward / uniform-goal-reward
 (a uniform design, trained on the environment's reward or the goal reward); the search variants
@@ -58,6 +59,7 @@ METHODS = {
     "bebop-scratch": [],  # bebop tune's own settings (a coordinate design), on a goal file without priors
     "bebop-scratch-paired": ["--evaluation", "adaptive-paired"],  # the same, sets compared with the best seed by seed
     "bebop-scratch-race": ["--evaluation", "adaptive-race"],  # the same, a set stops once it cannot be a solution
+    "bebop-mixed-race": ["--design", "mixed", "--evaluation", "adaptive-race"],  # and a uniform point between screen points
     "bebop-random-design": ["--design", "random"],  # bebop-scratch with the paper's design: the ablation
     "bebop-cascaded": ["--cascaded", "--design", "random"],
     "trees-std": ["--uncertainty", "trees", "--design", "random"],

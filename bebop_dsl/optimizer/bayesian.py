@@ -83,7 +83,8 @@ class BayesianOptimizer(Optimizer):
         ``"coordinate"`` (the defaults, then one dimension at a time across its range, or with
         priors to ±1 and ±2 prior stds around their means:
         :class:`~.initial_design.CoordinateDesign`; ``n_initial`` then defaults to its size; with
-        ``design_start="random"`` there are no defaults to start from, and the design is uniform).
+        ``design_start="random"`` there are no defaults to start from, and the design is uniform)
+        or ``"mixed"`` (the coordinate screen with a uniform point between each two of its points).
     priors:
         ``{name: mean}`` — Gaussian beliefs about the optimum (stds from the space), applied
         πBO-style: ``EI(x) * prior(x)^(prior_beta / n)``; also shapes the initial design.
@@ -124,8 +125,8 @@ class BayesianOptimizer(Optimizer):
         self.priors = dict(priors) if priors else None
         self._prior = GaussianPrior(space, self.priors) if self.priors else None
         # a coordinate design is built around the defaults: without them (design_start random) the design is uniform
-        coordinate = (CoordinateDesign(space, self._prior) if design == "coordinate" and design_start == "defaults"
-                      else None)
+        coordinate = (CoordinateDesign(space, self._prior, interleaved=design == "mixed")
+                      if design in ("coordinate", "mixed") and design_start == "defaults" else None)
         if n_initial is not None:
             self.n_initial = int(n_initial)
         else:

@@ -25,7 +25,7 @@ from .acquisition import GaussianPrior
 __all__ = ["RandomDesign", "CoordinateDesign", "default_n_initial", "DESIGN_STARTS", "DESIGNS"]
 
 DESIGN_STARTS = ("defaults", "random")
-DESIGNS = ("random", "coordinate")
+DESIGNS = ("random", "coordinate", "mixed")
 
 
 def default_n_initial(space: SearchSpace) -> int:
@@ -88,14 +88,19 @@ class CoordinateDesign:
     A screen sees each parameter alone; where two must move together (Nut's grasp and its
     release height) it shows two partial gains. :meth:`pairs` follows it up with the pairwise
     combinations of the best moves.
+
+    ``interleaved`` (the ``mixed`` design) puts a uniform point between each two of the screen's:
+    a hedge for tasks on which many uniform points solve (the defaults nearly right in every
+    parameter at once) and no single move does.
     """
 
     FRACTIONS = (0.0, 1.0, 0.25, 0.75)
     PRIOR_STEPS = (-1.0, 1.0, -2.0, 2.0)  # in prior stds, one round per entry as FRACTIONS
     PAIRED = 4  # the dimensions whose best moves are combined in pairs: 6 points at most
 
-    def __init__(self, space: SearchSpace, prior: GaussianPrior | None = None):
+    def __init__(self, space: SearchSpace, prior: GaussianPrior | None = None, interleaved: bool = False):
         self.space = space
+        self.interleaved = interleaved
         means = prior.means if prior is not None else {}
         self.points = [{**space.defaults(), **means}]
         self.moved: list[int | None] = [None]  # the dimension each point moves (None: point 0)
@@ -116,7 +121,7 @@ class CoordinateDesign:
                     self.moved.append(j)
 
     def __len__(self) -> int:
-        return len(self.points)
+        return 2 * len(self.points) - 1 if self.interleaved else len(self.points)
 
     def pairs(self, value_of) -> list[dict]:
         """The follow-up of the screen: point 0 with two dimensions at once at their best moves.
@@ -148,6 +153,7 @@ class CoordinateDesign:
 
     def params(self, k: int, rng: np.random.Generator) -> dict:
         """Design point number ``k`` (0-based) as a parameter dict."""
-        if k < len(self.points):
-            return dict(self.points[k])
+        screen = (k // 2 if k % 2 == 0 else None) if self.interleaved else k
+        if screen is not None and screen < len(self.points):
+            return dict(self.points[screen])
         return self.space.from_unit(self.space.sample_unit(rng, 1)[0])

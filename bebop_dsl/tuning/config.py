@@ -127,8 +127,9 @@ class TuneConfig:
     n_initial: int | None = _setting(None, "Initial design size (null: 10 per dimension, the paper's).", int,
                                      nullable=True, low=1, flag="--n-initial")
     design: str = _setting("coordinate", "Initial design: coordinate (the defaults, then one parameter at a time "
-                           "across its range: 4 per dimension) or random (the paper's: uniform, 10 per dimension).",
-                           str, choices=("coordinate", "random"), flag="--design")
+                           "across its range: 4 per dimension), mixed (the same with a uniform point between each two) or "
+                           "random (the paper's: uniform, 10 per dimension).",
+                           str, choices=("coordinate", "mixed", "random"), flag="--design")
     prior: str = _setting("none", "A πBO prior for the search: none, or defaults (Gaussians around the tree's "
                           "defaults with the parameters' std; also shapes the initial design).", str,
                           choices=("none", "defaults"), flag="--prior")

@@ -240,6 +240,24 @@ def test_the_coordinate_design_moves_one_parameter_at_a_time_from_the_defaults()
     assert opt.n_initial == len(points) == 11  # y's and n's quarter points are their defaults: listed once
 
 
+def test_the_mixed_design_puts_a_uniform_point_between_each_two_of_the_screen():
+    from bebop_dsl.optimizer import BayesianOptimizer, Integer, Real, SearchSpace
+
+    space = SearchSpace([Real("x", -1, 1, default=0.0), Real("y", 0, 2, default=0.5), Integer("n", 1, 5, default=2)])
+    screen = BayesianOptimizer(space, seed=0, design="coordinate")
+    screen_points = [screen.suggest() for _ in range(screen.n_initial)]
+    mixed = BayesianOptimizer(space, seed=0, design="mixed")
+    points = [mixed.suggest() for _ in range(mixed.n_initial)]
+    assert mixed.n_initial == 2 * screen.n_initial - 1
+    assert points[0::2] == screen_points  # the screen, in its order
+    defaults = space.defaults()
+    assert all(sum(p[k] != defaults[k] for k in p) > 1 for p in points[1::2])  # uniform: not one move
+    resumed = BayesianOptimizer(space, seed=0, design="mixed")
+    for p in points[:5]:
+        resumed.replay(p, 0.0)
+    assert resumed.suggest() == points[5]
+
+
 def test_after_the_coordinate_screen_the_best_moves_are_tried_two_at_a_time():
     """Nut is solved when the grasp and the release height both move: the screen sees two
     partial gains, each alone short of success. The pairs of the best moves come right after
