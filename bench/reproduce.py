@@ -85,8 +85,8 @@ METHODS = {
     "smac": ["--search", "smac"],
     "cmaes": ["--search", "cmaes"],
     # the peers with the race evaluation (bebop-scratch-race's rule): what the rule gives any search
-    **{f"{peer}-race": ["--search", peer, "--evaluation", "adaptive-race"] for peer in ("optuna-tpe", "smac", "cmaes")},
-    "random-race": ["--search", "random", "--evaluation", "adaptive-race"],
+    **{f"{search}-race": ["--search", search, "--evaluation", "adaptive-race"]
+       for search in ("optuna-tpe", "smac", "cmaes", "random")},
     "uniform-env-reward": ["--design-start", "random", "--design", "random", "--reward", "env"],
     "uniform-goal-reward": ["--design-start", "random", "--design", "random", "--reward", "goal"],
 }

@@ -69,6 +69,9 @@ def load_sweeps(path: Path) -> dict:
     def fail(where: tuple[int, int], message: str):
         raise SystemExit(f"{path}:{where[0]}:{where[1]}: error: {message}")
 
+    def at(node) -> tuple[int, int]:
+        return node.start_mark.line + 1, node.start_mark.column + 1
+
     if not isinstance(data, dict) or not isinstance(data.get("sweeps"), list) or not data["sweeps"]:
         fail(keys.get("sweeps", (1, 1)), "expected a mapping with a non-empty list `sweeps`")
     episodes = data.get("episodes", 100)
@@ -77,7 +80,7 @@ def load_sweeps(path: Path) -> dict:
     items = next(value for key, value in root.value if key.value == "sweeps").value
     names = set()
     for i, (sweep, node) in enumerate(zip(data["sweeps"], items)):
-        where = (node.start_mark.line + 1, node.start_mark.column + 1)
+        where = at(node)
         if not isinstance(sweep, dict) or not {"name", "run", "perturb"} <= set(sweep):
             fail(where, f"sweep {i + 1} needs `name`, `run` and `perturb`")
         unknown = set(sweep) - {"name", "run", "perturb", "open_loop", "title", "randomize"}
@@ -89,15 +92,12 @@ def load_sweeps(path: Path) -> dict:
         values = {key.value: value for key, value in node.value}
         for key in ("name", "run", "perturb", "title", "randomize"):
             if key in sweep and not isinstance(sweep[key], str):
-                mark = values[key].start_mark
-                fail((mark.line + 1, mark.column + 1), f"`{key}` is a text (a name or a path)")
+                fail(at(values[key]), f"`{key}` is a text (a name or a path)")
         if "open_loop" in sweep and not isinstance(sweep["open_loop"], bool):
-            mark = values["open_loop"].start_mark
-            fail((mark.line + 1, mark.column + 1), "`open_loop` is true or false")
+            fail(at(values["open_loop"]), "`open_loop` is true or false")
         if "randomize" in sweep and not (ROOT / sweep["randomize"]).is_file():
-            mark = values["randomize"].start_mark
-            fail((mark.line + 1, mark.column + 1), f"no perturbation file {sweep['randomize']!r} (paths are "
-                                                   "relative to the repository)")
+            fail(at(values["randomize"]), f"no perturbation file {sweep['randomize']!r} (paths are relative "
+                                          "to the repository)")
     return {"episodes": episodes, "sweeps": data["sweeps"]}
 
 

@@ -153,7 +153,10 @@ class CoordinateDesign:
 
     def params(self, k: int, rng: np.random.Generator) -> dict:
         """Design point number ``k`` (0-based) as a parameter dict."""
-        screen = (k // 2 if k % 2 == 0 else None) if self.interleaved else k
-        if screen is not None and screen < len(self.points):
+        if self.interleaved and k % 2 == 1:
+            screen = len(self.points)  # between two screen points: a uniform one
+        else:
+            screen = k // 2 if self.interleaved else k
+        if screen < len(self.points):
             return dict(self.points[screen])
         return self.space.from_unit(self.space.sample_unit(rng, 1)[0])

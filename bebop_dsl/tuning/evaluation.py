@@ -188,11 +188,12 @@ def evaluate_training(
     for a paired strategy.
     """
     results: list[EpisodeResult] = []
+    failures = 0
     seeds = strategy.training_seeds()
     for start in range(0, len(seeds), batch):
         for result in play(seeds[start:start + batch]):
             results.append(result)
-            failures = sum(not r.success for r in results)
+            failures += not result.success
             if strategy.should_stop([r.reward for r in results], best, best_rewards, failures):
                 return results
     return results
